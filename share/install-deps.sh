@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs every Debian package omnimeter needs to build, test and run its demo.
+# Idempotent: when everything is present it checks with dpkg and exits without touching apt.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config clang-format
+  libvisp-dev visp-images-data
+  libopencv-dev libeigen3-dev libceres-dev libapriltag-dev
+  catch2 libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}" >&2
+if [ "$(id -u)" -ne 0 ]; then
+  SUDO=sudo
+else
+  SUDO=
+fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
