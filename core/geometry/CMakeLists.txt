@@ -1,3 +1,5 @@
+file(GLOB omni_geometry_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 omni_add_library(geometry
-  SOURCES axis_line.cpp
-  PUBLIC_LINK omni::common Eigen3::Eigen)
+  SOURCES ${omni_geometry_sources}
+  PUBLIC_LINK omni::common Eigen3::Eigen
+  PRIVATE_LINK Ceres::ceres)

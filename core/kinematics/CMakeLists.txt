@@ -1,3 +1,4 @@
+file(GLOB omni_kinematics_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 omni_add_library(kinematics
-  SOURCES encoder_model.cpp
+  SOURCES ${omni_kinematics_sources}
   PUBLIC_LINK omni::geometry)

@@ -86,3 +86,27 @@ function(omni_install_package)
   install(FILES ${PROJECT_BINARY_DIR}/omnimeterConfig.cmake
                 ${PROJECT_BINARY_DIR}/omnimeterConfigVersion.cmake DESTINATION ${cmake_dir})
 endfunction()
+
+# omni_add_bench(vision SOURCES vision_bench.cpp LINK omni::vision)
+#   -> executable bench_vision; `make bench` (target `bench`) runs it as
+#      bench_vision --out <build>/bench/vision.json. A benchmark prints JSON with stable keys to
+#      stdout and writes the same to --out; it measures, it never asserts a time.
+function(omni_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LINK;ARGS" ${ARGN})
+  if(NOT OMNI_BUILD_BENCH)
+    return()
+  endif()
+  add_executable(bench_${name} ${ARG_SOURCES})
+  target_link_libraries(bench_${name} PRIVATE ${ARG_LINK})
+  target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  omni_target_options(bench_${name})
+  if(NOT TARGET bench)
+    add_custom_target(bench)
+  endif()
+  add_custom_target(run_bench_${name}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/bench
+    COMMAND ${CMAKE_COMMAND} -E env OMNI_SHARE_DIR=${PROJECT_SOURCE_DIR}/share
+            $<TARGET_FILE:bench_${name}> --out ${PROJECT_BINARY_DIR}/bench/${name}.json ${ARG_ARGS}
+    DEPENDS bench_${name} USES_TERMINAL)
+  add_dependencies(bench run_bench_${name})
+endfunction()

@@ -1,0 +1,10 @@
+# Benchmarks: one folder per area (vision/, calibration/, drivers/), each calling omni_add_bench.
+file(GLOB _omni_bench_parts LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(part ${_omni_bench_parts})
+  if(IS_DIRECTORY ${part} AND EXISTS ${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
+if(NOT TARGET bench)
+  add_custom_target(bench COMMENT "no benchmarks yet")
+endif()
