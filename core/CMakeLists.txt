@@ -1,6 +1,6 @@
 # The library: one CMake library per folder. Arrows point one way:
 # vision/sim/calibration/measure -> geometry/kinematics -> common; never back.
-set(OMNI_CORE_PARTS common io geometry kinematics vision sim calibration measure)
+set(OMNI_CORE_PARTS common io geometry kinematics vision sim calibration measure servo)
 foreach(part ${OMNI_CORE_PARTS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
