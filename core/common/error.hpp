@@ -28,7 +28,9 @@ class InvalidArgument : public Error {
 class FormatError : public Error {
  public:
   FormatError(const std::string& file, const std::string& field, const std::string& what)
-      : Error(file + (field.empty() ? "" : ": " + field) + ": " + what), file_(file), field_(field) {}
+      : Error(file + (field.empty() ? "" : ": " + field) + ": " + what),
+        file_(file),
+        field_(field) {}
   const std::string& file() const { return file_; }
   const std::string& field() const { return field_; }
 

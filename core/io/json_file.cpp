@@ -19,7 +19,8 @@ JsonFile JsonFile::load(const std::string& path, const std::string& format, int 
   try {
     root = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(path, "", "not valid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+    throw FormatError(path, "",
+                      "not valid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
   }
   JsonFile f(path, std::move(root));
   if (!f.root_.is_object()) f.fail("", "expected a JSON object at the top level");
@@ -27,8 +28,8 @@ JsonFile JsonFile::load(const std::string& path, const std::string& format, int 
   if (got != format) f.fail("format", "expected \"" + format + "\", got \"" + got + "\"");
   const int v = f.integer(f.root_, "version");
   if (v != version) {
-    f.fail("version", "this build reads version " + std::to_string(version) + ", the file is version " +
-                          std::to_string(v));
+    f.fail("version", "this build reads version " + std::to_string(version) +
+                          ", the file is version " + std::to_string(v));
   }
   return f;
 }
@@ -42,7 +43,8 @@ bool JsonFile::has(const nlohmann::json& node, const std::string& key) const {
   size_t start = 0;
   while (true) {
     const size_t dot = key.find('.', start);
-    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const std::string part =
+        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (!cur->is_object() || !cur->contains(part)) return false;
     cur = &(*cur)[part];
     if (dot == std::string::npos) return true;
@@ -56,7 +58,8 @@ const nlohmann::json& JsonFile::at(const nlohmann::json& node, const std::string
   size_t start = 0;
   while (true) {
     const size_t dot = key.find('.', start);
-    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const std::string part =
+        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (!cur->is_object() || !cur->contains(part)) {
       fail(join(where, key.substr(0, dot == std::string::npos ? key.size() : dot)), "missing");
     }

@@ -18,7 +18,8 @@ class JsonFile {
   /// or if its "format" differs from `format` or its "version" is not `version`.
   static JsonFile load(const std::string& path, const std::string& format, int version);
   /// Wraps an already-parsed document (`name` is used in messages in place of a path).
-  JsonFile(std::string name, nlohmann::json root) : path_(std::move(name)), root_(std::move(root)) {}
+  JsonFile(std::string name, nlohmann::json root)
+      : path_(std::move(name)), root_(std::move(root)) {}
 
   const std::string& path() const { return path_; }
   const nlohmann::json& root() const { return root_; }
