@@ -4,19 +4,12 @@
 #include <sstream>
 
 #include "core/common/error.hpp"
+#include "core/geometry/axis_line_basis.hpp"
 
 namespace omni {
 namespace {
 
 bool all_finite(const Eigen::Vector3d& v) { return v.allFinite(); }
-
-// Two unit vectors spanning the plane normal to the unit vector n (a fixed, smooth choice).
-void tangent_basis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2) {
-  const Eigen::Vector3d helper =
-      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  *b1 = n.cross(helper).normalized();
-  *b2 = n.cross(*b1);
-}
 
 }  // namespace
 
@@ -38,16 +31,23 @@ AxisLine AxisLine::make(const Eigen::Vector3d& direction, const Eigen::Vector3d&
 }
 
 AxisLine AxisLine::plus(const Eigen::Vector4d& delta) const {
+  if (!delta.allFinite()) {
+    std::ostringstream msg;
+    msg << "AxisLine::plus: non-finite update (" << delta.transpose() << ")";
+    throw InvalidArgument(msg.str());
+  }
   Eigen::Vector3d b1, b2;
-  tangent_basis(direction, &b1, &b2);
+  detail::axis_tangent_basis(direction, &b1, &b2);
   const Eigen::Vector3d w = delta[0] * b1 + delta[1] * b2;  // rotation vector, normal to direction
   const double angle = w.norm();
   Eigen::Vector3d n = direction;
   if (angle > 0) {
     n = rotation_about<double>(w / angle, angle) * direction;
   }
+  // The point moves in the tangent basis carried along by the same rotation, so that the update is
+  // smooth in delta (a basis recomputed from n would jump where the helper axis switches).
   Eigen::Vector3d c1, c2;
-  tangent_basis(n, &c1, &c2);
+  detail::transported_basis(b1, b2, w, &c1, &c2);
   return make(n, point + delta[2] * c1 + delta[3] * c2);
 }
 

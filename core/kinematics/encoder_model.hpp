@@ -4,7 +4,8 @@
 //
 // r is the encoder reading [rad], s the scale (1 + scale error), a_h [rad] and φ_h [rad] the once-
 // and twice-per-revolution harmonics. The constant is subtracted so that reading zero is true zero
-// (the reference frame R is defined at zero readings). Templated so Ceres differentiates through it.
+// (the reference frame R is defined at zero readings). Templated so Ceres differentiates through
+// it.
 #pragma once
 
 #include <array>

@@ -1,4 +1,5 @@
-// The two-axis stage model: where the camera is for given encoder readings (MATH.md, docs/model.md).
+// The two-axis stage model: where the camera is for given encoder readings (MATH.md,
+// docs/model.md).
 //
 // Axis 1 (outer, "pan", angle α) is fixed to the base; axis 2 (inner, "tilt", angle β) is carried
 // by axis 1. Both lines are expressed in the reference frame R = C(0,0), the camera frame at zero
@@ -11,9 +12,12 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <optional>
+#include <string>
 #include <vector>
 
+#include "core/common/error.hpp"
 #include "core/geometry/axis_line.hpp"
 #include "core/geometry/rigid.hpp"
 #include "core/kinematics/encoder_model.hpp"
@@ -36,13 +40,18 @@ struct StageLimits {
 };
 
 struct TwoAxisModel {
-  AxisLine axis1;        ///< outer axis (pan), in R
-  AxisLine axis2;        ///< inner axis (tilt), in R at zero angles
+  AxisLine axis1;         ///< outer axis (pan), in R
+  AxisLine axis2;         ///< inner axis (tilt), in R at zero angles
   EncoderModel encoder1;  ///< pan encoder
   EncoderModel encoder2;  ///< tilt encoder
 
-  /// ref_from_cam at true angles [rad].
+  /// ref_from_cam at true angles [rad]. Throws InvalidArgument for a non-finite angle.
   Rigid3d ref_from_cam(double pan_rad, double tilt_rad) const {
+    if (!std::isfinite(pan_rad) || !std::isfinite(tilt_rad)) {
+      throw InvalidArgument("TwoAxisModel::ref_from_cam: non-finite angle (pan " +
+                            std::to_string(pan_rad) + " rad, tilt " + std::to_string(tilt_rad) +
+                            " rad)");
+    }
     return axis1.motion(pan_rad) * axis2.motion(tilt_rad);
   }
 
