@@ -5,9 +5,9 @@
 // the printed face, into the board). Dot (r, c) is at (c·pitch, r·pitch, 0). Units: metres.
 // The orientation cue: the dots listed in `cue_dots` are printed larger (diameter
 // `cue_dot_diameter_m`), chosen so that no rotation or mirror of the grid maps the set onto itself;
-// that tells the four rotations apart and lets a mirrored view be refused. The reference point is the
-// point whose position the instrument reports (default: the origin dot's centre, as in the seed).
-// File format: docs/formats.md ("target"), default share/targets/paper-7x7.json.
+// that tells the four rotations apart and lets a mirrored view be refused. The reference point is
+// the point whose position the instrument reports (default: the origin dot's centre, as in the
+// seed). File format: docs/formats.md ("target"), default share/targets/paper-7x7.json.
 #pragma once
 
 #include <Eigen/Core>
@@ -37,7 +37,9 @@ struct DotTarget {
     }
     return false;
   }
-  double diameter_m(int r, int c) const { return is_cue(r, c) ? cue_dot_diameter_m : dot_diameter_m; }
+  double diameter_m(int r, int c) const {
+    return is_cue(r, c) ? cue_dot_diameter_m : dot_diameter_m;
+  }
   /// Centre of dot (r, c) in W [m].
   Eigen::Vector3d dot_in_target(int r, int c) const { return {c * pitch_m, r * pitch_m, 0.0}; }
   /// All dot centres in W, row-major.

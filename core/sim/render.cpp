@@ -1,0 +1,486 @@
+// Analytic anti-aliased rendering of planar objects (see render.hpp, docs/vision.md "Renderer").
+#include "core/sim/render.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/common/error.hpp"
+#include "core/sim/render_noise.hpp"
+
+namespace omni::sim {
+namespace {
+
+// ViSP's forward model: u = u0 + px·x·(1 + kud·r²), r² = x² + y² (x, y normalised [m/m]).
+struct Camera {
+  double px, py, u0, v0, kud;
+  bool distorted;
+  explicit Camera(const vpCameraParameters& cam)
+      : px(cam.get_px()),
+        py(cam.get_py()),
+        u0(cam.get_u0()),
+        v0(cam.get_v0()),
+        kud(cam.get_projModel() == vpCameraParameters::perspectiveProjWithDistortion ? cam.get_kud()
+                                                                                     : 0.0),
+        distorted(kud != 0.0) {}
+
+  Eigen::Vector2d project(const Eigen::Vector3d& p) const {
+    const double x = p.x() / p.z();
+    const double y = p.y() / p.z();
+    const double s = 1.0 + kud * (x * x + y * y);
+    return {u0 + px * x * s, v0 + py * y * s};
+  }
+  // Exact inverse of project() up to the ray: normalised (x, y) of pixel (u, v). Newton on the
+  // radius r_u + kud·r_u³ = r_d; converges in 3 steps for |kud·r²| ≪ 1 (any real lens).
+  void normalise(double u, double v, double& x, double& y) const {
+    const double xd = (u - u0) / px;
+    const double yd = (v - v0) / py;
+    if (!distorted) {
+      x = xd;
+      y = yd;
+      return;
+    }
+    const double rd = std::sqrt(xd * xd + yd * yd);
+    if (rd < 1e-12) {
+      x = xd;
+      y = yd;
+      return;
+    }
+    double r = rd;
+    for (int it = 0; it < 4; ++it) {
+      const double f = r + kud * r * r * r - rd;
+      const double df = 1.0 + 3.0 * kud * r * r;
+      if (df <= 0.0) break;
+      r -= f / df;
+    }
+    const double s = r / rd;
+    x = xd * s;
+    y = yd * s;
+  }
+};
+
+// Pixel → object plane. b = (H⁻¹·(x, y, 1)) dehomogenised, H = [r1 r2 t] of cam_from_object.
+struct PlaneMap {
+  const Camera* cam;
+  Eigen::Matrix3d h_inv;
+  bool valid = false;
+  PlaneMap(const Camera& c, const Rigid3d& cam_from_object) : cam(&c) {
+    Eigen::Matrix3d h;
+    h.col(0) = cam_from_object.linear().col(0);
+    h.col(1) = cam_from_object.linear().col(1);
+    h.col(2) = cam_from_object.translation();
+    const double det = h.determinant();
+    if (std::abs(det) > 1e-15) {
+      h_inv = h.inverse();
+      valid = true;
+    }
+  }
+  // Returns false if the pixel's ray misses the plane in front of the camera.
+  bool operator()(double u, double v, double& bx, double& by) const {
+    double x, y;
+    cam->normalise(u, v, x, y);
+    const double w = h_inv(2, 0) * x + h_inv(2, 1) * y + h_inv(2, 2);
+    if (w <= 1e-12) return false;
+    bx = (h_inv(0, 0) * x + h_inv(0, 1) * y + h_inv(0, 2)) / w;
+    by = (h_inv(1, 0) * x + h_inv(1, 1) * y + h_inv(1, 2)) / w;
+    return true;
+  }
+  // K = ∂b/∂(u, v), central differences over the pixel (the mean Jacobian across its footprint).
+  bool jacobian(double u, double v, Eigen::Matrix2d& k) const {
+    double ax, ay, bx, by, cx, cy, dx, dy;
+    if (!(*this)(u + 0.5, v, ax, ay) || !(*this)(u - 0.5, v, bx, by) ||
+        !(*this)(u, v + 0.5, cx, cy) || !(*this)(u, v - 0.5, dx, dy))
+      return false;
+    k << ax - bx, cx - dx, ay - by, cy - dy;
+    return true;
+  }
+};
+
+// Area of the unit pixel square on the inner side of a straight edge: the CDF at `d` of the sum of
+// two uniforms of widths A = |m_u|, B = |m_v| (a trapezoid). m = Kᵀ·n_b, d = signed distance to the
+// edge in object units (positive inside). Exact for a straight edge and an affine pixel footprint.
+double coverage(double d, double mu, double mv) {
+  double a = std::abs(mu);
+  double b = std::abs(mv);
+  if (a < b) std::swap(a, b);
+  if (a < 1e-300) return d > 0.0 ? 1.0 : 0.0;
+  const double h1 = 0.5 * (a + b);
+  const double h0 = 0.5 * (a - b);
+  if (d <= -h1) return 0.0;
+  if (d >= h1) return 1.0;
+  if (std::abs(d) <= h0) return 0.5 + d / a;
+  if (d > 0.0) return 1.0 - (h1 - d) * (h1 - d) / (2.0 * a * b);
+  return (h1 + d) * (h1 + d) / (2.0 * a * b);
+}
+
+// Coverage of a half-plane with unit normal n (object frame, pointing outward) at distance d.
+double edge_coverage(const Eigen::Matrix2d& k, double nx, double ny, double d) {
+  const double mu = k(0, 0) * nx + k(1, 0) * ny;
+  const double mv = k(0, 1) * nx + k(1, 1) * ny;
+  return coverage(d, mu, mv);
+}
+
+// Coverage of an axis-aligned rectangle [x0,x1]×[y0,y1] (product of the two 1-D coverages; exact
+// away from its corners). `near` is the distance below which anti-aliasing is computed.
+struct Rect {
+  double x0, x1, y0, y1;
+  // Signed inner distance (positive inside).
+  double inside(double bx, double by) const {
+    return std::min(std::min(bx - x0, x1 - bx), std::min(by - y0, y1 - by));
+  }
+  double cover(const PlaneMap& map, double u, double v, double bx, double by, double near) const {
+    const double dx = std::min(bx - x0, x1 - bx);
+    const double dy = std::min(by - y0, y1 - by);
+    if (dx > near && dy > near) return 1.0;
+    if (dx < -near || dy < -near) return 0.0;
+    Eigen::Matrix2d k;
+    if (!map.jacobian(u, v, k)) return dx > 0 && dy > 0 ? 1.0 : 0.0;
+    const double cx = dx > near ? 1.0 : edge_coverage(k, 1.0, 0.0, dx);
+    const double cy = dy > near ? 1.0 : edge_coverage(k, 0.0, 1.0, dy);
+    return cx * cy;
+  }
+};
+
+struct Box {
+  int x0, y0, x1, y1;  // inclusive
+  bool empty() const { return x1 < x0 || y1 < y0; }
+};
+
+// Outline of the object in its own frame (for the image bounding box) and its board rectangle.
+Rect object_rect(const PlanarObject& obj) {
+  if (const auto* t = std::get_if<DotTarget>(&obj.pattern)) {
+    return {-t->margin_m, (t->cols - 1) * t->pitch_m + t->margin_m, -t->margin_m,
+            (t->rows - 1) * t->pitch_m + t->margin_m};
+  }
+  if (const auto* c = std::get_if<Checkerboard>(&obj.pattern)) {
+    const double m = c->square_m + c->margin_m;
+    return {-m, c->inner_cols * c->square_m + m, -m, c->inner_rows * c->square_m + m};
+  }
+  const auto& p = std::get<FlatPatch>(obj.pattern);
+  return {-0.5 * p.width_m, 0.5 * p.width_m, -0.5 * p.height_m, 0.5 * p.height_m};
+}
+
+// Image box of the object's rectangle (sampled outline, so distortion's curved edges are covered),
+// widened by `pad` px and clipped to the image. The whole image if part of it is behind the camera.
+Box image_box(const Camera& cam, const PlanarObject& obj, const Rect& r, int w, int h, int pad,
+              double& max_m_per_px) {
+  double umin = std::numeric_limits<double>::infinity(), vmin = umin;
+  double umax = -umin, vmax = -umin;
+  bool behind = false;
+  const int n = 16;
+  for (int s = 0; s <= n; ++s) {
+    const double f = static_cast<double>(s) / n;
+    const std::array<Eigen::Vector3d, 4> pts = {Eigen::Vector3d(r.x0 + f * (r.x1 - r.x0), r.y0, 0),
+                                                Eigen::Vector3d(r.x0 + f * (r.x1 - r.x0), r.y1, 0),
+                                                Eigen::Vector3d(r.x0, r.y0 + f * (r.y1 - r.y0), 0),
+                                                Eigen::Vector3d(r.x1, r.y0 + f * (r.y1 - r.y0), 0)};
+    for (const auto& p : pts) {
+      const Eigen::Vector3d pc = obj.cam_from_object * p;
+      if (pc.z() <= 1e-6) {
+        behind = true;
+        continue;
+      }
+      const Eigen::Vector2d uv = cam.project(pc);
+      umin = std::min(umin, uv.x());
+      umax = std::max(umax, uv.x());
+      vmin = std::min(vmin, uv.y());
+      vmax = std::max(vmax, uv.y());
+    }
+  }
+  Box b{0, 0, w - 1, h - 1};
+  if (!behind) {
+    if (!(umax > -pad && vmax > -pad && umin < w + pad && vmin < h + pad)) return {0, 0, -1, -1};
+    b.x0 = std::max(0, static_cast<int>(std::floor(umin)) - pad);
+    b.y0 = std::max(0, static_cast<int>(std::floor(vmin)) - pad);
+    b.x1 = std::min(w - 1, static_cast<int>(std::ceil(umax)) + pad);
+    b.y1 = std::min(h - 1, static_cast<int>(std::ceil(vmax)) + pad);
+  }
+  // Largest object-metres-per-pixel over the visible part (corners and centre; the scale varies
+  // monotonically across a plane, so its extremes are at the outline): the anti-aliasing reach.
+  PlaneMap map(cam, obj.cam_from_object);
+  max_m_per_px = 0.0;
+  const std::array<Eigen::Vector2d, 5> probes = {
+      Eigen::Vector2d(r.x0, r.y0), Eigen::Vector2d(r.x1, r.y0), Eigen::Vector2d(r.x0, r.y1),
+      Eigen::Vector2d(r.x1, r.y1), Eigen::Vector2d(0.5 * (r.x0 + r.x1), 0.5 * (r.y0 + r.y1))};
+  for (const auto& q : probes) {
+    const Eigen::Vector3d pc = obj.cam_from_object * Eigen::Vector3d(q.x(), q.y(), 0);
+    if (pc.z() <= 1e-6) continue;
+    const Eigen::Vector2d uv = cam.project(pc);
+    Eigen::Matrix2d k;
+    if (map.jacobian(uv.x(), uv.y(), k)) {
+      max_m_per_px = std::max(max_m_per_px, k.norm());
+    }
+  }
+  if (behind || max_m_per_px == 0.0) max_m_per_px = std::numeric_limits<double>::infinity();
+  return b;
+}
+
+// Grey float canvas over a box of the image, initialised to the background.
+struct Canvas {
+  Box box;
+  int stride;
+  std::vector<float> px;
+  float& at(int u, int v) { return px[(v - box.y0) * stride + (u - box.x0)]; }
+};
+
+void paint_dots(const DotTarget& t, const PlaneMap& map, const Rect& board, double near,
+                const ImageFormation& f, const Box& b, Canvas& canvas) {
+  const double inv_pitch = 1.0 / t.pitch_m;
+  for (int v = b.y0; v <= b.y1; ++v) {
+    for (int u = b.x0; u <= b.x1; ++u) {
+      double bx, by;
+      if (!map(u, v, bx, by)) continue;
+      if (board.inside(bx, by) < -near) continue;
+      const double alpha = board.cover(map, u, v, bx, by, near);
+      if (alpha <= 0.0) continue;
+      const int c = std::clamp(static_cast<int>(std::lround(bx * inv_pitch)), 0, t.cols - 1);
+      const int r = std::clamp(static_cast<int>(std::lround(by * inv_pitch)), 0, t.rows - 1);
+      const double ex = bx - c * t.pitch_m;
+      const double ey = by - r * t.pitch_m;
+      const double dist = std::sqrt(ex * ex + ey * ey);
+      const double d = 0.5 * t.diameter_m(r, c) - dist;  // > 0 inside the dot
+      double dark = d > near ? 1.0 : 0.0;
+      if (std::abs(d) <= near) {
+        Eigen::Matrix2d k;
+        if (dist > 0.0 && map.jacobian(u, v, k)) {
+          dark = edge_coverage(k, ex / dist, ey / dist, d);
+        } else {
+          dark = d > 0.0 ? 1.0 : 0.0;
+        }
+      }
+      const double colour = f.white - (f.white - f.black) * dark;
+      float& p = canvas.at(u, v);
+      p = static_cast<float>(p * (1.0 - alpha) + alpha * colour);
+    }
+  }
+}
+
+bool is_black_square(const Checkerboard& cb, int ix, int iy) {
+  if (ix < -1 || iy < -1 || ix > cb.inner_cols - 1 || iy > cb.inner_rows - 1) return false;
+  return ((ix + iy) & 1) == 0;
+}
+
+void paint_checkerboard(const Checkerboard& cb, const PlaneMap& map, const Rect& board, double near,
+                        const ImageFormation& f, const Box& b, Canvas& canvas) {
+  const double s = cb.square_m;
+  for (int v = b.y0; v <= b.y1; ++v) {
+    for (int u = b.x0; u <= b.x1; ++u) {
+      double bx, by;
+      if (!map(u, v, bx, by)) continue;
+      if (board.inside(bx, by) < -near) continue;
+      const double alpha = board.cover(map, u, v, bx, by, near);
+      if (alpha <= 0.0) continue;
+      const int ix = static_cast<int>(std::floor(bx / s));
+      const int iy = static_cast<int>(std::floor(by / s));
+      const double fx = bx - ix * s;
+      const double fy = by - iy * s;
+      // Nearest grid line in x and y: distance (positive, the centre's side) and neighbour cell.
+      const double dx = std::min(fx, s - fx);
+      const double dy = std::min(fy, s - fy);
+      const int nx = fx < 0.5 * s ? ix - 1 : ix + 1;
+      const int ny = fy < 0.5 * s ? iy - 1 : iy + 1;
+      double cx = 1.0, cy = 1.0;
+      if (dx <= near || dy <= near) {
+        Eigen::Matrix2d k;
+        if (map.jacobian(u, v, k)) {
+          if (dx <= near) cx = edge_coverage(k, 1.0, 0.0, dx);
+          if (dy <= near) cy = edge_coverage(k, 0.0, 1.0, dy);
+        }
+      }
+      const double dark = cx * cy * is_black_square(cb, ix, iy) +
+                          (1.0 - cx) * cy * is_black_square(cb, nx, iy) +
+                          cx * (1.0 - cy) * is_black_square(cb, ix, ny) +
+                          (1.0 - cx) * (1.0 - cy) * is_black_square(cb, nx, ny);
+      const double colour = f.white - (f.white - f.black) * dark;
+      float& p = canvas.at(u, v);
+      p = static_cast<float>(p * (1.0 - alpha) + alpha * colour);
+    }
+  }
+}
+
+void paint_patch(const FlatPatch& patch, const PlaneMap& map, const Rect& rect, double near,
+                 const Box& b, Canvas& canvas) {
+  const double a = 0.5 * patch.width_m;
+  const double c = 0.5 * patch.height_m;
+  for (int v = b.y0; v <= b.y1; ++v) {
+    for (int u = b.x0; u <= b.x1; ++u) {
+      double bx, by;
+      if (!map(u, v, bx, by)) continue;
+      double alpha;
+      if (!patch.elliptic) {
+        if (rect.inside(bx, by) < -near) continue;
+        alpha = rect.cover(map, u, v, bx, by, near);
+      } else {
+        // Signed distance to the ellipse, first order: (1 − g)/|∇g|, g = √((x/a)² + (y/c)²).
+        const double g = std::sqrt((bx / a) * (bx / a) + (by / c) * (by / c));
+        if (g < 1e-12) {
+          alpha = 1.0;
+        } else {
+          const double gx = bx / (a * a * g);
+          const double gy = by / (c * c * g);
+          const double gn = std::sqrt(gx * gx + gy * gy);
+          const double d = (1.0 - g) / gn;
+          if (d < -near) continue;
+          alpha = d > near ? 1.0 : 0.0;
+          Eigen::Matrix2d k;
+          if (std::abs(d) <= near && map.jacobian(u, v, k))
+            alpha = edge_coverage(k, gx / gn, gy / gn, d);
+        }
+      }
+      if (alpha <= 0.0) continue;
+      float& p = canvas.at(u, v);
+      p = static_cast<float>(p * (1.0 - alpha) + alpha * patch.grey);
+    }
+  }
+}
+
+// Separable Gaussian blur of the canvas (its outside is the flat background, replicated).
+void blur(Canvas& canvas, double sigma, float background) {
+  if (sigma <= 0.0) return;
+  const int rad = std::max(1, static_cast<int>(std::ceil(3.0 * sigma)));
+  std::vector<float> kernel(2 * rad + 1);
+  double sum = 0.0;
+  for (int i = -rad; i <= rad; ++i) {
+    kernel[i + rad] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
+    sum += kernel[i + rad];
+  }
+  for (auto& k : kernel) k = static_cast<float>(k / sum);
+  const int w = canvas.stride;
+  const int h = static_cast<int>(canvas.px.size()) / w;
+  std::vector<float> row(w + 2 * rad), tmp(canvas.px.size());
+  for (int y = 0; y < h; ++y) {
+    std::fill(row.begin(), row.end(), background);
+    std::copy(canvas.px.begin() + y * w, canvas.px.begin() + (y + 1) * w, row.begin() + rad);
+    for (int x = 0; x < w; ++x) {
+      float acc = 0.f;
+      for (int i = 0; i <= 2 * rad; ++i) acc += kernel[i] * row[x + i];
+      tmp[y * w + x] = acc;
+    }
+  }
+  std::vector<float> acc(w);
+  for (int y = 0; y < h; ++y) {
+    std::fill(acc.begin(), acc.end(), 0.f);
+    for (int i = -rad; i <= rad; ++i) {
+      const int yy = y + i;
+      const float k = kernel[i + rad];
+      if (yy < 0 || yy >= h) {
+        for (int x = 0; x < w; ++x) acc[x] += k * background;
+      } else {
+        const float* src = &tmp[yy * w];
+        for (int x = 0; x < w; ++x) acc[x] += k * src[x];
+      }
+    }
+    std::copy(acc.begin(), acc.end(), canvas.px.begin() + y * w);
+  }
+}
+
+}  // namespace
+
+void ImageFormation::Check() const {
+  auto grey_ok = [](int g) { return g >= 0 && g <= 255; };
+  if (!(blur_sigma_px >= 0.0 && blur_sigma_px < 50.0))
+    throw InvalidArgument("ImageFormation.blur_sigma_px must be in [0, 50), got " +
+                          std::to_string(blur_sigma_px));
+  if (!(noise_sigma_grey >= 0.0 && noise_sigma_grey < 100.0))
+    throw InvalidArgument("ImageFormation.noise_sigma_grey must be in [0, 100), got " +
+                          std::to_string(noise_sigma_grey));
+  if (!(gradient >= 0.0 && gradient < 1.0))
+    throw InvalidArgument("ImageFormation.gradient must be in [0, 1), got " +
+                          std::to_string(gradient));
+  if (!grey_ok(black)) throw InvalidArgument("ImageFormation.black must be 0..255");
+  if (!grey_ok(white)) throw InvalidArgument("ImageFormation.white must be 0..255");
+  if (!grey_ok(background)) throw InvalidArgument("ImageFormation.background must be 0..255");
+}
+
+vpImage<unsigned char> render(const vpCameraParameters& cam_params, unsigned width, unsigned height,
+                              const std::vector<PlanarObject>& objects,
+                              const ImageFormation& formation, uint64_t seed) {
+  formation.Check();
+  if (width == 0 || height == 0 || width > 65536 || height > 65536)
+    throw InvalidArgument("render: image size must be 1..65536 each, got " + std::to_string(width) +
+                          "x" + std::to_string(height));
+  if (!(cam_params.get_px() > 0.0 && cam_params.get_py() > 0.0))
+    throw InvalidArgument("render: camera focal lengths px, py must be positive");
+  const Camera cam(cam_params);
+  const int w = static_cast<int>(width);
+  const int h = static_cast<int>(height);
+  const int pad = 2 + static_cast<int>(std::ceil(3.0 * formation.blur_sigma_px));
+
+  // Boxes of all objects and their union (the only region that is rendered and blurred).
+  std::vector<Box> boxes(objects.size());
+  std::vector<double> reach(objects.size());
+  Box all{w, h, -1, -1};
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const Rect r = object_rect(objects[i]);
+    boxes[i] = image_box(cam, objects[i], r, w, h, pad, reach[i]);
+    if (boxes[i].empty()) continue;
+    all.x0 = std::min(all.x0, boxes[i].x0);
+    all.y0 = std::min(all.y0, boxes[i].y0);
+    all.x1 = std::max(all.x1, boxes[i].x1);
+    all.y1 = std::max(all.y1, boxes[i].y1);
+  }
+  const float bg = static_cast<float>(formation.background);
+  Canvas canvas{all, 0, {}};
+  if (!all.empty()) {
+    canvas.stride = all.x1 - all.x0 + 1;
+    canvas.px.assign(static_cast<size_t>(canvas.stride) * (all.y1 - all.y0 + 1), bg);
+    for (size_t i = 0; i < objects.size(); ++i) {
+      if (boxes[i].empty()) continue;
+      const PlanarObject& obj = objects[i];
+      const PlaneMap map(cam, obj.cam_from_object);
+      if (!map.valid) continue;  // plane seen edge-on: nothing visible
+      const Rect rect = object_rect(obj);
+      // Anti-aliasing reach: a pixel footprint's half-diagonal in object metres, with margin.
+      const double near = std::isfinite(reach[i]) ? 1.5 * reach[i] : 1e9;
+      if (const auto* t = std::get_if<DotTarget>(&obj.pattern)) {
+        paint_dots(*t, map, rect, near, formation, boxes[i], canvas);
+      } else if (const auto* c = std::get_if<Checkerboard>(&obj.pattern)) {
+        paint_checkerboard(*c, map, rect, near, formation, boxes[i], canvas);
+      } else {
+        paint_patch(std::get<FlatPatch>(obj.pattern), map, rect, near, boxes[i], canvas);
+      }
+    }
+    blur(canvas, formation.blur_sigma_px, bg);
+  }
+
+  // Illumination gradient and noise over the whole image, then rounding to 8 bits.
+  vpImage<unsigned char> image(height, width);
+  NoiseStream noise(seed);
+  const double sigma = formation.noise_sigma_grey;
+  const double du = w > 1 ? 0.5 * formation.gradient / (w - 1) : 0.0;
+  const double dv = h > 1 ? 0.5 * formation.gradient / (h - 1) : 0.0;
+  const double g0 = 1.0 - 0.5 * formation.gradient;
+  std::vector<float> line(w);
+  for (int v = 0; v < h; ++v) {
+    const bool in_rows = !all.empty() && v >= all.y0 && v <= all.y1;
+    std::fill(line.begin(), line.end(), bg);
+    if (in_rows) {
+      std::copy(canvas.px.begin() + (v - all.y0) * canvas.stride,
+                canvas.px.begin() + (v - all.y0 + 1) * canvas.stride, line.begin() + all.x0);
+    }
+    noise.fill(line.data(), w, static_cast<float>(sigma), static_cast<float>(g0 + dv * v),
+               static_cast<float>(du), image[v]);
+  }
+  return image;
+}
+
+vpImagePoint project_point(const vpCameraParameters& cam_params, const Eigen::Vector3d& p_in_cam) {
+  if (!(p_in_cam.z() > 0.0))
+    throw InvalidArgument("project_point: point is not in front of the camera (z <= 0)");
+  const Eigen::Vector2d uv = Camera(cam_params).project(p_in_cam);
+  return vpImagePoint(uv.y(), uv.x());
+}
+
+std::vector<vpImagePoint> true_dot_centres(const vpCameraParameters& cam,
+                                           const Rigid3d& cam_from_target,
+                                           const DotTarget& target) {
+  std::vector<vpImagePoint> out;
+  out.reserve(target.num_dots());
+  for (const auto& q : target.dots_in_target())
+    out.push_back(project_point(cam, cam_from_target * q));
+  return out;
+}
+
+}  // namespace omni::sim

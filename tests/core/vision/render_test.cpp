@@ -1,0 +1,205 @@
+// The renderer's fidelity, judged on its pixels against independent geometry: the intensity
+// centroid of a rendered dot equals the area centroid of the dot's exact image (a densely sampled
+// polygon through the forward camera model), the dark area equals the polygon's area, and the
+// output is deterministic from the seed.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/common/error.hpp"
+#include "core/sim/render.hpp"
+
+using omni::DotTarget;
+using omni::Rigid3d;
+using namespace omni::sim;
+
+namespace {
+
+vpCameraParameters paper_camera() {
+  vpCameraParameters cam;
+  cam.initPersProjWithDistortion(7272.7, 7272.7, 1299.3, 969.6, 0.08, -0.0799);
+  return cam;
+}
+
+Rigid3d pose(double z_m, double rx_rad, double ry_rad, double x_m = 0.0, double y_m = 0.0) {
+  Rigid3d t = Rigid3d::Identity();
+  t.linear() = (Eigen::AngleAxisd(ry_rad, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rx_rad, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(x_m, y_m, z_m);
+  return t;
+}
+
+// Area and centroid [px] of the exact image of dot (r, c): polygon of 4000 projected rim points.
+void exact_dot_image(const vpCameraParameters& cam, const Rigid3d& cam_from_target,
+                     const DotTarget& t, int r, int c, double& area, Eigen::Vector2d& centroid,
+                     Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
+  const int n = 4000;
+  const double rad = 0.5 * t.diameter_m(r, c);
+  std::vector<Eigen::Vector2d> p(n);
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * k / n;
+    const Eigen::Vector3d q =
+        t.dot_in_target(r, c) + rad * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+    const vpImagePoint ip = project_point(cam, cam_from_target * q);
+    p[k] = {ip.get_u(), ip.get_v()};
+  }
+  double a2 = 0, cx = 0, cy = 0;
+  lo = hi = p[0];
+  for (int k = 0; k < n; ++k) {
+    lo = lo.cwiseMin(p[k]);
+    hi = hi.cwiseMax(p[k]);
+    const auto& p0 = p[k];
+    const auto& p1 = p[(k + 1) % n];
+    const double cr = p0.x() * p1.y() - p1.x() * p0.y();
+    a2 += cr;
+    cx += (p0.x() + p1.x()) * cr;
+    cy += (p0.y() + p1.y()) * cr;
+  }
+  area = std::abs(0.5 * a2);
+  centroid = {cx / (3 * a2), cy / (3 * a2)};
+}
+
+// Dark-weighted centroid and dark area of the window [lo - pad, hi + pad] (pixel box).
+void measured_dot(const vpImage<unsigned char>& img, const Eigen::Vector2d& lo,
+                  const Eigen::Vector2d& hi, int pad, double white, double black, double& area,
+                  Eigen::Vector2d& centroid, int& window_px) {
+  double s = 0, su = 0, sv = 0;
+  const int u0 = static_cast<int>(std::floor(lo.x())) - pad;
+  const int v0 = static_cast<int>(std::floor(lo.y())) - pad;
+  const int u1 = static_cast<int>(std::ceil(hi.x())) + pad;
+  const int v1 = static_cast<int>(std::ceil(hi.y())) + pad;
+  REQUIRE(u0 >= 0);
+  REQUIRE(v0 >= 0);
+  REQUIRE(u1 < static_cast<int>(img.getWidth()));
+  REQUIRE(v1 < static_cast<int>(img.getHeight()));
+  window_px = (u1 - u0 + 1) * (v1 - v0 + 1);
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const double w = (white - img[v][u]) / (white - black);
+      s += w;
+      su += w * u;
+      sv += w * v;
+    }
+  area = s;
+  centroid = {su / s, sv / s};
+}
+
+}  // namespace
+
+TEST_CASE("rendered dot centroid matches the exact image's area centroid", "[render]") {
+  const auto cam = paper_camera();
+  DotTarget t;
+  ImageFormation f;
+  f.noise_sigma_grey = 0;
+  f.gradient = 0;
+  // Blur keeps the centroid; it is on so that the test also covers the blur's normalisation.
+  f.blur_sigma_px = GENERATE(0.0, 0.6);
+  struct Case {
+    double z, rx, ry, x, y;
+  };
+  // Near and far, frontal and 60° oblique, near the image corner (strong distortion).
+  const Case cases[] = {{0.4, 0.0, 0.0, -0.045, -0.045},
+                        {1.5, 0.0, 0.0, 0.0, 0.0},
+                        {1.0, 1.0472, 0.0, 0.0, 0.0},
+                        {1.0, 0.5, -0.8, 0.04, 0.02}};
+  for (const auto& cs : cases) {
+    const Rigid3d cam_from_target = pose(cs.z, cs.rx, cs.ry, cs.x, cs.y);
+    // Render with a white board and integer-valued greys; no quantisation bias beyond ±0.5 grey.
+    const auto img = render(cam, 2592, 1944, {{cam_from_target, t}}, f, 1);
+    INFO("z " << cs.z << " rx " << cs.rx << " ry " << cs.ry << " blur " << f.blur_sigma_px);
+    double max_err = 0;
+    for (int r = 0; r < t.rows; r += 3)
+      for (int c = 0; c < t.cols; c += 3) {
+        double a_true, a_meas;
+        Eigen::Vector2d c_true, c_meas, lo, hi;
+        int window_px = 0;
+        exact_dot_image(cam, cam_from_target, t, r, c, a_true, c_true, lo, hi);
+        measured_dot(img, lo, hi, 3, f.white, f.black, a_meas, c_meas, window_px);
+        max_err = std::max(max_err, (c_meas - c_true).norm());
+        // Dark area: exact up to the edge pixels' 8-bit rounding (±0.5 grey of 200 each, random
+        // sign) and the edge's curvature within a pixel.
+        const double edge_px = 2 * M_PI * std::sqrt(a_true / M_PI) * 3;
+        CHECK(std::abs(a_meas - a_true) < 5 * std::sqrt(edge_px) * 0.5 / 200.0 + 1e-3 * a_true);
+      }
+    // Rounding to 8 bits moves a centroid by ~0.3/200·√(edge px)·radius/area px; 0.01 px is a
+    // fraction of the 0.02 px the detector must reach.
+    CHECK(max_err < 0.01);
+  }
+}
+
+TEST_CASE("render is deterministic from the seed and the noise has the asked sigma", "[render]") {
+  const auto cam = paper_camera();
+  ImageFormation f;
+  f.gradient = 0;
+  f.blur_sigma_px = 0;
+  const auto a = render(cam, 640, 480, {}, f, 7);
+  const auto b = render(cam, 640, 480, {}, f, 7);
+  const auto c = render(cam, 640, 480, {}, f, 8);
+  auto same = [](const vpImage<unsigned char>& x, const vpImage<unsigned char>& y) {
+    return std::equal(x.bitmap, x.bitmap + x.getSize(), y.bitmap);
+  };
+  CHECK(same(a, b));
+  CHECK(!same(a, c));
+  double s = 0, s2 = 0;
+  const double n = 640.0 * 480.0;
+  for (unsigned i = 0; i < a.getSize(); ++i) {
+    const double d = a.bitmap[i] - f.background;
+    s += d;
+    s2 += d * d;
+  }
+  const double mean = s / n;
+  const double sd = std::sqrt(s2 / n - mean * mean);
+  // Gaussian σ = 2 plus rounding's uniform variance 1/12; the standard error of σ is σ/√(2n).
+  const double expected = std::sqrt(4.0 + 1.0 / 12.0);
+  CHECK(std::abs(mean) < 5 * 2.0 / std::sqrt(n));
+  CHECK(std::abs(sd - expected) < 5 * expected / std::sqrt(2 * n));
+}
+
+TEST_CASE("illumination gradient spans the asked fraction corner to corner", "[render]") {
+  const auto cam = paper_camera();
+  ImageFormation f;
+  f.noise_sigma_grey = 0;
+  f.background = 200;
+  f.gradient = 0.15;
+  const auto img = render(cam, 300, 200, {}, f, 1);
+  CHECK(img[0][0] == static_cast<int>(std::lround(200 * (1 - 0.075))));
+  CHECK(img[199][299] == static_cast<int>(std::lround(200 * (1 + 0.075))));
+}
+
+TEST_CASE("render rejects bad input with InvalidArgument", "[render]") {
+  const auto cam = paper_camera();
+  ImageFormation f;
+  CHECK_THROWS_AS(render(cam, 0, 10, {}, f, 1), omni::InvalidArgument);
+  f.noise_sigma_grey = -1;
+  CHECK_THROWS_AS(render(cam, 10, 10, {}, f, 1), omni::InvalidArgument);
+  f = ImageFormation{};
+  f.white = 300;
+  CHECK_THROWS_AS(render(cam, 10, 10, {}, f, 1), omni::InvalidArgument);
+  CHECK_THROWS_AS(project_point(cam, Eigen::Vector3d(0, 0, -1)), omni::InvalidArgument);
+}
+
+TEST_CASE("a target behind the camera or out of view draws nothing", "[render]") {
+  const auto cam = paper_camera();
+  ImageFormation f;
+  f.noise_sigma_grey = 0;
+  f.gradient = 0;
+  const auto img = render(
+      cam, 200, 100, {{pose(-1.0, 0, 0), DotTarget{}}, {pose(1.0, 0, 0, 5.0), DotTarget{}}}, f, 1);
+  for (unsigned i = 0; i < img.getSize(); ++i) REQUIRE(img.bitmap[i] == f.background);
+}
+
+TEST_CASE("render of a 2592x1944 frame at 1.5 m is fast", "[render][speed]") {
+  const auto cam = paper_camera();
+  ImageFormation f;
+  const Rigid3d cam_from_target = pose(1.5, 0.3, 0.2, -0.045, -0.045);
+  auto t0 = std::chrono::steady_clock::now();
+  const int n = 5;
+  for (int i = 0; i < n; ++i) (void)render(cam, 2592, 1944, {{cam_from_target, DotTarget{}}}, f, i);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / n;
+  WARN("render 2592x1944 at 1.5 m: " << ms << " ms");
+  SUCCEED();
+}
