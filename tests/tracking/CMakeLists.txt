@@ -1,0 +1,4 @@
+# Tracking (issue 7): the servo mathematics (core/servo) and the tracking loop (plugin/tracking).
+omni_add_test(servo_test
+  SOURCES servo_law_test.cpp angle_history_test.cpp velocity_filter_test.cpp lock_monitor_test.cpp
+  LINK omni::servo)

@@ -1,0 +1,137 @@
+// Loss handling: the state machine and the search spiral.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "core/common/error.hpp"
+#include "core/servo/lock_monitor.hpp"
+
+using namespace omni;
+using namespace omni::servo;
+
+TEST_CASE("the spiral starts at the centre, grows by one pitch per turn, moves at its speed",
+          "[servo][search]") {
+  SearchSpiralOptions opt;
+  opt.pitch_rad = 0.17;
+  opt.max_radius_rad = 0.6;
+  opt.speed_rad_s = 0.5;
+  const SearchSpiral s(0.3, 0.0, StageLimits{}, opt);
+  const SpiralPoint p0 = s.at(0.0);
+  CHECK(p0.pan_rad == Approx(0.3));
+  CHECK(p0.tilt_rad == Approx(0.0));
+  double max_r = 0.0;
+  double prev_pan = p0.pan_rad, prev_tilt = p0.tilt_rad;
+  const double dt = 1e-3;
+  for (double t = dt; t < s.duration_s(); t += dt) {
+    const SpiralPoint p = s.at(t);
+    const double step = std::hypot(p.pan_rad - prev_pan, p.tilt_rad - prev_tilt);
+    CHECK(step == Approx(opt.speed_rad_s * dt).epsilon(0.02));
+    // The feed-forward rates are the path's derivative.
+    CHECK(std::hypot(p.pan_rate_rad_s, p.tilt_rate_rad_s) == Approx(opt.speed_rad_s).epsilon(0.01));
+    const double r = std::hypot(p.pan_rad - 0.3, p.tilt_rad);
+    CHECK(r <= opt.max_radius_rad + 1e-9);
+    max_r = std::max(max_r, r);
+    prev_pan = p.pan_rad;
+    prev_tilt = p.tilt_rad;
+  }
+  CHECK(max_r == Approx(opt.max_radius_rad).epsilon(0.01));
+  CHECK(s.at(s.duration_s() + 0.1).finished);
+  // After one full turn (θ = 2π, on the +pan side) the radius is one pitch.
+  // Arc length to θ = 2π for b = pitch/2π:
+  const double b = opt.pitch_rad / (2 * M_PI), th = 2 * M_PI;
+  const double arc = 0.5 * b * (th * std::sqrt(1 + th * th) + std::asinh(th));
+  const SpiralPoint turn = s.at(arc / opt.speed_rad_s);
+  CHECK(turn.pan_rad - 0.3 == Approx(opt.pitch_rad).epsilon(1e-6));
+  CHECK(turn.tilt_rad == Approx(0.0).margin(1e-6));
+}
+
+TEST_CASE("the spiral never leaves the stage limits", "[servo][search][limits]") {
+  StageLimits lim;
+  lim.pan_min = -0.2;
+  lim.pan_max = 0.25;
+  lim.tilt_min = -0.1;
+  lim.tilt_max = 0.1;
+  const SearchSpiral s(0.2, 0.05, lim, {});
+  for (double t = 0; t < s.duration_s(); t += 0.01) {
+    const SpiralPoint p = s.at(t);
+    CHECK(lim.contains(p.pan_rad, p.tilt_rad));
+  }
+}
+
+namespace {
+struct Driver {
+  LockMonitor m;
+  double t = 0.0;
+  LockState frame(bool visible, double rate = 0.0) {
+    t += 1.0 / 30.0;
+    if (visible) m.set_last_known(0.1, 0.0);
+    return m.update(t, visible, 0.1, 0.0, rate, 0.0);
+  }
+};
+}  // namespace
+
+TEST_CASE("lock state machine: acquire, short dropout, loss, search, re-acquire", "[servo][loss]") {
+  LockOptions opt;
+  opt.reacquire_frames = 2;
+  opt.coast_frames = 3;
+  Driver d{LockMonitor(StageLimits{}, opt)};
+  CHECK(d.frame(true) == LockState::kAcquiring);
+  CHECK(d.frame(true) == LockState::kTracking);
+  CHECK(d.m.ever_locked());
+
+  // A dropout of 3 frames is coasted through and is not a re-acquisition.
+  for (int i = 0; i < 3; ++i) CHECK(d.frame(false) == LockState::kCoasting);
+  CHECK(d.frame(true) == LockState::kTracking);
+  CHECK(d.m.reacquisitions() == 0);
+  CHECK(d.m.lost_frames() == 3);
+
+  // A longer loss: coast, stop (while the stage still moves), search, re-acquire.
+  for (int i = 0; i < 3; ++i) d.frame(false);
+  CHECK(d.frame(false, 0.2) == LockState::kStopping);
+  CHECK(d.frame(false, 0.1) == LockState::kStopping);
+  CHECK(d.frame(false, 0.0) == LockState::kSearching);
+  REQUIRE(d.m.search_point(d.t));
+  CHECK(d.m.search_point(d.t)->pan_rad == Approx(0.1));  // around the last known direction
+  CHECK(d.frame(false) == LockState::kSearching);
+  CHECK(d.frame(true) == LockState::kAcquiring);
+  CHECK(d.frame(false) == LockState::kAcquiring);  // one blink while acquiring is tolerated
+  CHECK(d.frame(true) == LockState::kAcquiring);
+  CHECK(d.frame(true) == LockState::kTracking);
+  CHECK(d.m.reacquisitions() == 1);
+  CHECK(d.m.lost_frames() == 3 + 8);
+  // The lock comes 10 frame periods after the first invisible frame of the loss.
+  CHECK(d.m.max_reacquire_s() == Approx(10 / 30.0));
+}
+
+TEST_CASE("a stage that does not stop is searched after the timeout; the search can fail",
+          "[servo][loss]") {
+  LockOptions opt;
+  opt.coast_frames = 0;
+  opt.stop_timeout_s = 0.2;
+  opt.spiral.speed_rad_s = 2.0;
+  opt.spiral.max_radius_rad = 0.2;
+  Driver d{LockMonitor(StageLimits{}, opt)};
+  d.frame(true);
+  d.frame(true);
+  CHECK(d.frame(false, 1.0) == LockState::kStopping);
+  int frames = 0;
+  while (d.frame(false, 1.0) == LockState::kStopping) ++frames;
+  CHECK(frames == Approx(0.2 * 30).margin(1));
+  CHECK(d.m.state() == LockState::kSearching);
+  int search_frames = 0;
+  while (d.frame(false) == LockState::kSearching && search_frames < 1000) ++search_frames;
+  CHECK(d.m.state() == LockState::kFailed);
+  CHECK_FALSE(d.m.search_point(d.t));
+  // Seen again while failed: re-acquired.
+  d.frame(true);
+  CHECK(d.frame(true) == LockState::kTracking);
+  CHECK(d.m.reacquisitions() == 1);
+}
+
+TEST_CASE("bad options are refused", "[servo][loss]") {
+  LockOptions opt;
+  opt.reacquire_frames = 0;
+  CHECK_THROWS_AS(LockMonitor(StageLimits{}, opt), InvalidArgument);
+  SearchSpiralOptions s;
+  s.pitch_rad = 0;
+  CHECK_THROWS_AS(SearchSpiral(0, 0, StageLimits{}, s), InvalidArgument);
+}
