@@ -1,0 +1,153 @@
+#include "plugin/session/fake_instrument.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace omni {
+namespace {
+constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr auto kTrackPeriod = std::chrono::milliseconds(20);
+
+double now_unix_s() {
+  using namespace std::chrono;
+  return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+FakeInstrument::FakeInstrument(const FakeInstrumentConfig& config)
+    : config_(config), rng_(config.seed) {}
+
+FakeInstrument::~FakeInstrument() {
+  if (tracking_) {
+    try {
+      track_stop();
+    } catch (...) {
+      // Destructors never throw; track_stop only joins a thread.
+    }
+  }
+}
+
+Eigen::Vector3d FakeInstrument::axis_direction(double pan_rad, double tilt_rad) {
+  return {std::cos(tilt_rad) * std::sin(pan_rad), -std::sin(tilt_rad),
+          std::cos(tilt_rad) * std::cos(pan_rad)};
+}
+
+MeasuredPoint FakeInstrument::measure_locked() {
+  const Eigen::Vector3d d = axis_direction(pan_rad_, tilt_rad_);
+  const Eigen::Vector3d u = config_.target_in_ref_m.normalized();
+  const double off_axis_rad = std::acos(std::clamp(d.dot(u), -1.0, 1.0));
+  if (off_axis_rad > config_.half_fov_rad) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "target not in view: " << off_axis_rad * kRadToDeg
+        << " deg from the optical axis, the field of view is +-" << config_.half_fov_rad * kRadToDeg
+        << " deg";
+    throw NotVisibleError(msg.str());
+  }
+  std::normal_distribution<double> noise(0.0, config_.sigma_m);
+  MeasuredPoint p;
+  p.p_in_frame = config_.target_in_ref_m + Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_));
+  p.cov_m2 = Eigen::Matrix3d::Identity() * config_.sigma_m * config_.sigma_m;
+  p.pan_rad = pan_rad_;
+  p.tilt_rad = tilt_rad_;
+  p.timestamp_s = now_unix_s();
+  p.reprojection_rms_px = 0.05;
+  p.dots_used = 49;
+  p.frame_id = next_frame_id_++;
+  p.frame_name = "ref";
+  p.quality = 0;
+  return p;
+}
+
+MeasuredPoint FakeInstrument::measure_point() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return measure_locked();
+}
+
+void FakeInstrument::aim(const Eigen::Vector3d& p_in_ref) {
+  if (!p_in_ref.allFinite()) throw InvalidArgument("aim: the point is not finite");
+  const double horizontal_m = std::hypot(p_in_ref.x(), p_in_ref.z());
+  if (horizontal_m < 1e-6) {
+    throw OutOfReachError("aim: the point lies on the pan axis; no unique aim exists");
+  }
+  const double pan = std::atan2(p_in_ref.x(), p_in_ref.z());
+  const double tilt = std::atan2(-p_in_ref.y(), horizontal_m);
+  if (pan < config_.pan_min_rad || pan > config_.pan_max_rad || tilt < config_.tilt_min_rad ||
+      tilt > config_.tilt_max_rad) {
+    std::ostringstream msg;
+    msg.precision(4);
+    msg << "aim: the point needs pan " << pan * kRadToDeg << " deg, tilt " << tilt * kRadToDeg
+        << " deg, outside the stage limits pan [" << config_.pan_min_rad * kRadToDeg << ", "
+        << config_.pan_max_rad * kRadToDeg << "], tilt [" << config_.tilt_min_rad * kRadToDeg
+        << ", " << config_.tilt_max_rad * kRadToDeg << "] deg";
+    throw OutOfReachError(msg.str());
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  pan_rad_ = pan;
+  tilt_rad_ = tilt;
+  has_aim_ = true;
+  aim_point_in_ref_ = p_in_ref;
+}
+
+Eigen::Vector3d FakeInstrument::aim_point() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (has_aim_) return aim_point_in_ref_;
+  return config_.home_distance_m * axis_direction(pan_rad_, tilt_rad_);
+}
+
+void FakeInstrument::home() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  pan_rad_ = 0;
+  tilt_rad_ = 0;
+  homed_ = true;
+  has_aim_ = false;
+}
+
+InstrumentStatus FakeInstrument::status() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  InstrumentStatus s;
+  s.homed = homed_;
+  s.pan_rad = pan_rad_;
+  s.tilt_rad = tilt_rad_;
+  s.tracking = tracking_;
+  s.description = "fake instrument (scripted test double, no camera)";
+  return s;
+}
+
+void FakeInstrument::track_start(PointCallback on_point) {
+  if (!on_point) throw InvalidArgument("track_start: no callback given");
+  if (tracking_) throw InvalidArgument("track_start: already tracking");
+  {
+    std::lock_guard<std::mutex> lock(track_mutex_);
+    track_stop_requested_ = false;
+  }
+  tracking_ = true;
+  tracker_ = std::thread([this, on_point = std::move(on_point)] {
+    std::unique_lock<std::mutex> lock(track_mutex_);
+    while (!track_cv_.wait_for(lock, kTrackPeriod, [this] { return track_stop_requested_; })) {
+      lock.unlock();
+      try {
+        on_point(measure_point());
+      } catch (const NotVisibleError&) {
+        // Out of view: no point this period (a real tracker would re-acquire).
+      } catch (...) {
+        // A callback must not throw; if it does, drop this point rather than end the thread.
+      }
+      lock.lock();
+    }
+  });
+}
+
+void FakeInstrument::track_stop() {
+  if (!tracking_) throw InvalidArgument("track_stop: not tracking");
+  {
+    std::lock_guard<std::mutex> lock(track_mutex_);
+    track_stop_requested_ = true;
+  }
+  track_cv_.notify_all();
+  if (tracker_.joinable()) tracker_.join();
+  tracking_ = false;
+}
+
+}  // namespace omni

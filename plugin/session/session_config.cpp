@@ -1,0 +1,133 @@
+#include "plugin/session/session_config.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/common/error.hpp"
+#include "core/io/json_file.hpp"
+
+namespace omni {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+std::string resolve(const std::filesystem::path& base_dir, const std::string& p) {
+  if (p.empty()) return p;
+  const std::filesystem::path path(p);
+  if (path.is_absolute()) return path.lexically_normal().string();
+  return (base_dir / path).lexically_normal().string();
+}
+
+std::pair<double, double> limits(const io::JsonFile& f, const nlohmann::json& node,
+                                 const std::string& key, const std::string& where) {
+  const nlohmann::json& a = f.at(node, key, where);
+  const std::string field = where + "." + key;
+  if (!a.is_array() || a.size() != 2 || !a[0].is_number() || !a[1].is_number()) {
+    f.fail(field, "expected [min, max] in degrees");
+  }
+  const double lo = a[0].get<double>() * kDegToRad;
+  const double hi = a[1].get<double>() * kDegToRad;
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
+    f.fail(field, "expected finite min < max");
+  }
+  return {lo, hi};
+}
+
+FakeInstrumentConfig read_fake(const io::JsonFile& f) {
+  FakeInstrumentConfig c;
+  if (!f.has(f.root(), "fake")) return c;
+  const nlohmann::json& n = f.at(f.root(), "fake");
+  const std::string w = "fake";
+  if (!n.is_object()) f.fail(w, "expected an object");
+  if (f.has(n, "target_in_ref_mm")) c.target_in_ref_m = f.vec3(n, "target_in_ref_mm", w) * 1e-3;
+  c.half_fov_rad = f.number_or(n, "half_fov_deg", c.half_fov_rad / kDegToRad, w) * kDegToRad;
+  if (!(c.half_fov_rad > 0 && c.half_fov_rad < M_PI / 2)) {
+    f.fail(w + ".half_fov_deg", "expected a value in (0, 90)");
+  }
+  c.sigma_m = f.number_or(n, "sigma_mm", c.sigma_m * 1e3, w) * 1e-3;
+  if (!(c.sigma_m > 0)) f.fail(w + ".sigma_mm", "expected a positive value");
+  if (f.has(n, "seed")) {
+    const int s = f.integer(n, "seed", w);
+    if (s < 0) f.fail(w + ".seed", "expected a non-negative integer");
+    c.seed = static_cast<unsigned>(s);
+  }
+  if (f.has(n, "pan_limits_deg")) {
+    std::tie(c.pan_min_rad, c.pan_max_rad) = limits(f, n, "pan_limits_deg", w);
+  }
+  if (f.has(n, "tilt_limits_deg")) {
+    std::tie(c.tilt_min_rad, c.tilt_max_rad) = limits(f, n, "tilt_limits_deg", w);
+  }
+  c.home_distance_m = f.number_or(n, "home_distance_mm", c.home_distance_m * 1e3, w) * 1e-3;
+  if (!(c.home_distance_m > 0)) f.fail(w + ".home_distance_mm", "expected a positive value");
+  return c;
+}
+
+void read_frame(const io::JsonFile& f, SessionConfig& c) {
+  if (!f.has(f.root(), "output_frame")) return;
+  const nlohmann::json& n = f.at(f.root(), "output_frame");
+  const std::string w = "output_frame";
+  if (!n.is_object()) f.fail(w, "expected an object");
+  c.frame_name = f.string(n, "name", w);
+  if (c.frame_name.empty() || c.frame_name.size() > 31) {
+    f.fail(w + ".name", "expected 1 to 31 characters");
+  }
+  for (char ch : c.frame_name) {
+    if (ch < 33 || ch > 126 || ch == '"') {
+      f.fail(w + ".name", "expected printable ASCII without spaces or quotes");
+    }
+  }
+  const bool has_r = f.has(n, "rotation");
+  const bool has_t = f.has(n, "translation_mm");
+  if (c.frame_name == "ref") {
+    if (has_r || has_t) f.fail(w, "the reference frame \"ref\" takes no transform");
+    return;
+  }
+  if (!has_r || !has_t) {
+    f.fail(w, "a user frame needs \"rotation\" (3x3, rows) and \"translation_mm\"");
+  }
+  const nlohmann::json& r = f.at(n, "rotation", w);
+  Eigen::Matrix3d rot;
+  if (!r.is_array() || r.size() != 3) f.fail(w + ".rotation", "expected 3 rows of 3 numbers");
+  for (int i = 0; i < 3; ++i) {
+    if (!r[i].is_array() || r[i].size() != 3) {
+      f.fail(w + ".rotation", "expected 3 rows of 3 numbers");
+    }
+    for (int j = 0; j < 3; ++j) {
+      if (!r[i][j].is_number()) f.fail(w + ".rotation", "expected numbers");
+      rot(i, j) = r[i][j].get<double>();
+    }
+  }
+  if (!rot.allFinite() || (rot * rot.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      rot.determinant() < 0) {
+    f.fail(w + ".rotation", "expected a rotation matrix (orthonormal, det +1, to 1e-6)");
+  }
+  c.frame_from_ref = make_rigid<double>(rot, f.vec3(n, "translation_mm", w) * 1e-3);
+}
+
+}  // namespace
+
+SessionConfig load_session_config(const std::string& path) {
+  const io::JsonFile f = io::JsonFile::load(path, "omnimeter.session", 1);
+  const std::filesystem::path base = std::filesystem::path(path).parent_path();
+  SessionConfig c;
+  c.path = path;
+  c.instrument = f.string(f.root(), "instrument");
+  if (c.instrument != "rig" && c.instrument != "fake") {
+    f.fail("instrument", "expected \"rig\" or \"fake\", got \"" + c.instrument + "\"");
+  }
+  if (f.has(f.root(), "camera")) c.camera = f.string(f.root(), "camera");
+  if (f.has(f.root(), "stage")) c.stage = f.string(f.root(), "stage");
+  if (c.instrument == "rig") {
+    if (c.camera.empty()) f.fail("camera", "a \"rig\" instrument needs a camera source");
+    if (c.stage.empty()) f.fail("stage", "a \"rig\" instrument needs a stage URI");
+    if (!f.has(f.root(), "target")) f.fail("target", "a \"rig\" instrument needs a target file");
+  }
+  if (f.has(f.root(), "rig")) c.rig_file = resolve(base, f.string(f.root(), "rig"));
+  c.calibration_file = resolve(base, f.string(f.root(), "calibration"));
+  if (f.has(f.root(), "target")) c.target_file = resolve(base, f.string(f.root(), "target"));
+  read_frame(f, c);
+  c.fake = read_fake(f);
+  return c;
+}
+
+}  // namespace omni

@@ -1,0 +1,20 @@
+# Tests of the faces: the session API, the C ABI (through a C host that dlopens the plugin) and the
+# I++ DME server.
+omni_add_test(session_test SOURCES session/session_test.cpp LINK omni::session TIMEOUT 60)
+
+# The C host is compiled on its own and linked only with libdl: it sees the plugin as a host does.
+add_executable(capi_host_test capi_host_test.c)
+target_include_directories(capi_host_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
+target_link_libraries(capi_host_test PRIVATE ${CMAKE_DL_LIBS} m)
+target_compile_options(capi_host_test PRIVATE -Wall -Wextra -Wpedantic)
+set_target_properties(capi_host_test PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+if(OMNI_WERROR)
+  target_compile_options(capi_host_test PRIVATE -Werror)
+endif()
+add_dependencies(capi_host_test omnimeter_plugin)
+add_test(NAME capi_host_test
+         COMMAND capi_host_test $<TARGET_FILE:omnimeter_plugin> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(capi_host_test PROPERTIES TIMEOUT 60)
+add_test(NAME capi_exports_test
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:omnimeter_plugin>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)

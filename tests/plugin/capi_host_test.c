@@ -1,0 +1,344 @@
+/* A host application's view of the plugin: C99, compiled separately from the library, linked only
+ * with -ldl. It dlopens libomnimeter_plugin.so and exercises the whole C ABI.
+ *
+ *   capi_host_test <path/to/libomnimeter_plugin.so> <folder of the test session configs>
+ *
+ * The sessions use the scripted fake instrument (tests/plugin/data/fake-session.json): its target
+ * sits at TRUTH_MM with isotropic noise SIGMA_MM, so measured points are judged against that truth
+ * with their own covariance (normalised error e' S^-1 e, chi-square with 3 dof).
+ * Exit code 0 when every check passes; each failure prints one line. */
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "omnimeter/omnimeter.h"
+
+static const double TRUTH_MM[3] = {100.0, -50.0, 2000.0};
+static const double SIGMA_MM = 0.03;
+static const double PI = 3.14159265358979323846;
+
+static int failures = 0;
+#define CHECK(cond, ...)                                              \
+  do {                                                                \
+    if (!(cond)) {                                                    \
+      ++failures;                                                     \
+      fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond); \
+      fprintf(stderr, __VA_ARGS__);                                   \
+      fprintf(stderr, "\n");                                          \
+    }                                                                 \
+  } while (0)
+
+/* The API, resolved by name as a host would. */
+static struct {
+  uint32_t (*abi_version)(void);
+  const char* (*version_string)(void);
+  omnimeter_status (*open)(const char*, omnimeter_session**);
+  omnimeter_status (*measure_point)(omnimeter_session*, omnimeter_point*);
+  omnimeter_status (*aim)(omnimeter_session*, const double[3]);
+  omnimeter_status (*measure_at)(omnimeter_session*, const double[3], omnimeter_point*);
+  omnimeter_status (*track_start)(omnimeter_session*, void (*)(const omnimeter_point*, void*),
+                                  void*);
+  omnimeter_status (*track_stop)(omnimeter_session*);
+  const char* (*last_error)(const omnimeter_session*);
+  void (*close)(omnimeter_session*);
+  omnimeter_status (*home)(omnimeter_session*);
+  omnimeter_status (*get_status)(omnimeter_session*, omnimeter_status_info*);
+  const char* (*status_name)(omnimeter_status);
+} api;
+
+static int resolve(void* lib, const char* name, void** fn) {
+  *fn = dlsym(lib, name);
+  if (!*fn) {
+    fprintf(stderr, "FAIL: symbol %s not exported: %s\n", name, dlerror());
+    ++failures;
+    return 0;
+  }
+  return 1;
+}
+
+static char path_buf[4096];
+static const char* data_path(const char* dir, const char* file) {
+  snprintf(path_buf, sizeof path_buf, "%s/%s", dir, file);
+  return path_buf;
+}
+
+/* Normalised squared error e' S^-1 e of a point against a truth (3x3 inverse by cofactors). */
+static double mahalanobis2(const omnimeter_point* p, const double truth[3]) {
+  const double* s = p->cov_mm2;
+  const double det = s[0] * (s[4] * s[8] - s[5] * s[7]) - s[1] * (s[3] * s[8] - s[5] * s[6]) +
+                     s[2] * (s[3] * s[7] - s[4] * s[6]);
+  double inv[9], e[3], d2 = 0;
+  int i, j;
+  inv[0] = (s[4] * s[8] - s[5] * s[7]) / det;
+  inv[1] = (s[2] * s[7] - s[1] * s[8]) / det;
+  inv[2] = (s[1] * s[5] - s[2] * s[4]) / det;
+  inv[3] = (s[5] * s[6] - s[3] * s[8]) / det;
+  inv[4] = (s[0] * s[8] - s[2] * s[6]) / det;
+  inv[5] = (s[2] * s[3] - s[0] * s[5]) / det;
+  inv[6] = (s[3] * s[7] - s[4] * s[6]) / det;
+  inv[7] = (s[1] * s[6] - s[0] * s[7]) / det;
+  inv[8] = (s[0] * s[4] - s[1] * s[3]) / det;
+  for (i = 0; i < 3; ++i) e[i] = p->xyz_mm[i] - truth[i];
+  for (i = 0; i < 3; ++i)
+    for (j = 0; j < 3; ++j) d2 += e[i] * inv[3 * i + j] * e[j];
+  return d2;
+}
+
+static void expect_status(omnimeter_status got, omnimeter_status want, const omnimeter_session* s,
+                          const char* what) {
+  const char* msg = api.last_error(s);
+  CHECK(got == want, "%s: got %s, want %s (%s)", what, api.status_name(got), api.status_name(want),
+        msg);
+  CHECK(msg != NULL && (want == OMNIMETER_OK ? msg[0] == '\0' : strlen(msg) > 10),
+        "%s: message \"%s\" is not a readable explanation", what, msg ? msg : "(null)");
+}
+
+static void test_measure(const char* dir) {
+  omnimeter_session* s = NULL;
+  omnimeter_point p;
+  const int n = 200;
+  double sum_d2 = 0;
+  int i, in_bound = 0;
+  omnimeter_status st = api.open(data_path(dir, "fake-session.json"), &s);
+  expect_status(st, OMNIMETER_OK, NULL, "open fake-session.json");
+  if (!s) return;
+  CHECK(api.last_error(s)[0] == '\0', "fresh session has an error message");
+  /* The target is in view at the start angles: measure at once. */
+  for (i = 0; i < n; ++i) {
+    double d2;
+    memset(&p, 0xAB, sizeof p);
+    p.struct_size = sizeof p;
+    st = api.measure_point(s, &p);
+    expect_status(st, OMNIMETER_OK, s, "measure_point");
+    if (st != OMNIMETER_OK) break;
+    d2 = mahalanobis2(&p, TRUTH_MM);
+    sum_d2 += d2;
+    if (d2 < 16.27) ++in_bound; /* chi2(3) 99.9 % quantile */
+    CHECK(strcmp(p.frame_name, "ref") == 0, "frame_name \"%.31s\"", p.frame_name);
+    CHECK(p.frame_id == i, "frame_id %lld, want %d", (long long)p.frame_id, i);
+  }
+  /* Noise-derived bounds: E[d2] = 3, sd of the mean of n = sqrt(6/n); 5 sd either side. */
+  CHECK(fabs(sum_d2 / n - 3.0) < 5.0 * sqrt(6.0 / n), "mean normalised error %.3f, want 3",
+        sum_d2 / n);
+  CHECK(in_bound >= n - 2, "%d of %d points within the 99.9 %% ellipsoid", in_bound, n);
+  CHECK(fabs(p.cov_mm2[0] - SIGMA_MM * SIGMA_MM) < 1e-12 && p.cov_mm2[1] == 0.0,
+        "covariance in mm^2: %g", p.cov_mm2[0]);
+  CHECK(p.timestamp_s > 1.6e9, "timestamp %f is not Unix time", p.timestamp_s);
+  CHECK(p.dots_used > 0, "dots_used %d", p.dots_used);
+
+  /* Aim at the truth: the angles point there; measure_at there. */
+  st = api.aim(s, TRUTH_MM);
+  expect_status(st, OMNIMETER_OK, s, "aim at the target");
+  p.struct_size = sizeof p;
+  st = api.measure_at(s, TRUTH_MM, &p);
+  expect_status(st, OMNIMETER_OK, s, "measure_at the target");
+  CHECK(fabs(p.pan_deg - atan2(100.0, 2000.0) * 180.0 / PI) < 1e-9, "pan %f deg", p.pan_deg);
+  CHECK(mahalanobis2(&p, TRUTH_MM) < 16.27, "measure_at error");
+  {
+    omnimeter_status_info info;
+    info.struct_size = sizeof info;
+    st = api.get_status(s, &info);
+    expect_status(st, OMNIMETER_OK, s, "get_status");
+    CHECK(fabs(info.aim_xyz_mm[0] - 100.0) < 1e-9 && fabs(info.aim_xyz_mm[2] - 2000.0) < 1e-9,
+          "aim point (%f, %f, %f)", info.aim_xyz_mm[0], info.aim_xyz_mm[1], info.aim_xyz_mm[2]);
+    CHECK(info.homed == 0, "homed before home()");
+    st = api.home(s);
+    expect_status(st, OMNIMETER_OK, s, "home");
+    st = api.get_status(s, &info);
+    CHECK(info.homed == 1 && info.pan_deg == 0.0, "after home: homed %d pan %f", info.homed,
+          info.pan_deg);
+    info.struct_size = 4;
+    st = api.get_status(s, &info);
+    expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, s, "get_status with a short struct_size");
+  }
+
+  /* Target out of view: aim 90 degrees away, then measure. */
+  {
+    const double away[3] = {2000.0, 0.0, 0.0};
+    st = api.aim(s, away);
+    expect_status(st, OMNIMETER_OK, s, "aim away from the target");
+    p.struct_size = sizeof p;
+    st = api.measure_point(s, &p);
+    expect_status(st, OMNIMETER_E_NOT_VISIBLE, s, "measure with the target out of view");
+    CHECK(strstr(api.last_error(s), "not in view") != NULL, "message: %s", api.last_error(s));
+    /* The message stays valid until the next call on s. */
+    CHECK(strstr(api.last_error(s), "not in view") != NULL, "message changed: %s",
+          api.last_error(s));
+  }
+  /* Out of the stage's reach: straight up (tilt 88 deg > 60) and on the pan axis. */
+  {
+    const double up[3] = {0.0, -2000.0, 50.0};
+    const double on_axis[3] = {0.0, 500.0, 0.0};
+    st = api.aim(s, up);
+    expect_status(st, OMNIMETER_E_DEVICE, s, "aim beyond the tilt limit");
+    CHECK(strstr(api.last_error(s), "limits") != NULL, "message: %s", api.last_error(s));
+    st = api.aim(s, on_axis);
+    expect_status(st, OMNIMETER_E_DEVICE, s, "aim on the pan axis");
+  }
+  /* Bad arguments on a live session. */
+  {
+    const double nan_point[3] = {NAN, 0.0, 1000.0};
+    st = api.aim(s, NULL);
+    expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, s, "aim(NULL)");
+    st = api.aim(s, nan_point);
+    expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, s, "aim(NaN)");
+    st = api.measure_point(s, NULL);
+    expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, s, "measure_point(NULL)");
+    p.struct_size = 8;
+    st = api.measure_point(s, &p);
+    expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, s, "measure_point with struct_size 8");
+    CHECK(strstr(api.last_error(s), "struct_size") != NULL, "message: %s", api.last_error(s));
+    p.struct_size = sizeof p;
+    st = api.measure_at(s, NULL, &p);
+    expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, s, "measure_at(NULL, p)");
+    st = api.measure_at(s, TRUTH_MM, NULL);
+    expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, s, "measure_at(x, NULL)");
+    st = api.track_start(s, NULL, NULL);
+    expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, s, "track_start(NULL)");
+    st = api.track_stop(s);
+    expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, s, "track_stop when not tracking");
+  }
+  api.close(s);
+}
+
+static void on_point(const omnimeter_point* p, void* user) {
+  int* count = (int*)user;
+  if (p && p->struct_size == sizeof *p && mahalanobis2(p, TRUTH_MM) < 16.27) ++*count;
+}
+
+static void test_tracking(const char* dir) {
+  omnimeter_session* s = NULL;
+  omnimeter_point p;
+  int count = 0; /* written by the tracking thread only; read after track_stop joined it */
+  struct timespec pause = {0, 200 * 1000 * 1000};
+  omnimeter_status st = api.open(data_path(dir, "fake-session.json"), &s);
+  expect_status(st, OMNIMETER_OK, NULL, "open for tracking");
+  if (!s) return;
+  st = api.track_start(s, on_point, &count);
+  expect_status(st, OMNIMETER_OK, s, "track_start");
+  p.struct_size = sizeof p;
+  st = api.measure_point(s, &p);
+  expect_status(st, OMNIMETER_E_BUSY, s, "measure while tracking");
+  nanosleep(&pause, NULL);
+  st = api.track_stop(s);
+  expect_status(st, OMNIMETER_OK, s, "track_stop");
+  CHECK(count >= 3, "only %d tracked points in 200 ms at a 20 ms period", count);
+  /* Closing while tracking stops the thread first. */
+  st = api.track_start(s, on_point, &count);
+  expect_status(st, OMNIMETER_OK, s, "track_start again");
+  api.close(s);
+}
+
+static void test_user_frame(const char* dir) {
+  /* part = Rz(90) * ref + (10, 20, 30): ref (100, -50, 2000) -> part (60, 120, 2030). */
+  const double truth_part[3] = {10.0 + 50.0, 20.0 + 100.0, 30.0 + 2000.0};
+  omnimeter_session* s = NULL;
+  omnimeter_point p;
+  omnimeter_status st = api.open(data_path(dir, "fake-part-frame.json"), &s);
+  expect_status(st, OMNIMETER_OK, NULL, "open fake-part-frame.json");
+  if (!s) return;
+  p.struct_size = sizeof p;
+  st = api.measure_point(s, &p);
+  expect_status(st, OMNIMETER_OK, s, "measure in a user frame");
+  CHECK(strcmp(p.frame_name, "part") == 0, "frame_name \"%.31s\"", p.frame_name);
+  CHECK(mahalanobis2(&p, truth_part) < 16.27, "point in part (%f, %f, %f)", p.xyz_mm[0],
+        p.xyz_mm[1], p.xyz_mm[2]);
+  st = api.aim(s, truth_part);
+  expect_status(st, OMNIMETER_OK, s, "aim in a user frame");
+  st = api.measure_point(s, &p);
+  CHECK(st == OMNIMETER_OK && fabs(p.pan_deg - atan2(100.0, 2000.0) * 180.0 / PI) < 1e-9,
+        "aiming in part went to pan %f", p.pan_deg);
+  api.close(s);
+}
+
+static void test_open_errors(const char* dir) {
+  omnimeter_session* s = (omnimeter_session*)&s; /* must be reset to NULL on failure */
+  omnimeter_status st;
+  st = api.open(data_path(dir, "no-such-session.json"), &s);
+  expect_status(st, OMNIMETER_E_FORMAT, NULL, "open a missing config");
+  CHECK(s == NULL, "out not reset to NULL");
+  CHECK(strstr(api.last_error(NULL), "no-such-session.json") != NULL, "message: %s",
+        api.last_error(NULL));
+  st = api.open(data_path(dir, "fake-missing-calibration.json"), &s);
+  expect_status(st, OMNIMETER_E_CALIBRATION, NULL, "open with a missing calibration");
+  CHECK(strstr(api.last_error(NULL), "no-such-calibration.json") != NULL, "message: %s",
+        api.last_error(NULL));
+  st = api.open(data_path(dir, "fake-garbage-calibration.json"), &s);
+  expect_status(st, OMNIMETER_E_CALIBRATION, NULL, "open with an unreadable calibration");
+  st = api.open(data_path(dir, "bad-instrument.json"), &s);
+  expect_status(st, OMNIMETER_E_FORMAT, NULL, "open with an unknown instrument");
+  CHECK(strstr(api.last_error(NULL), "instrument") != NULL, "message: %s", api.last_error(NULL));
+  st = api.open(data_path(dir, "garbage-calibration.json"), &s);
+  expect_status(st, OMNIMETER_E_FORMAT, NULL, "open a file that is not JSON");
+  st = api.open(NULL, &s);
+  expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, NULL, "open(NULL, &s)");
+  st = api.open(data_path(dir, "fake-session.json"), NULL);
+  expect_status(st, OMNIMETER_E_INVALID_ARGUMENT, NULL, "open(path, NULL)");
+  /* NULL sessions everywhere. */
+  {
+    omnimeter_point p;
+    const double x[3] = {0, 0, 1000};
+    p.struct_size = sizeof p;
+    expect_status(api.measure_point(NULL, &p), OMNIMETER_E_INVALID_ARGUMENT, NULL,
+                  "measure_point(NULL session)");
+    expect_status(api.aim(NULL, x), OMNIMETER_E_INVALID_ARGUMENT, NULL, "aim(NULL session)");
+    expect_status(api.measure_at(NULL, x, &p), OMNIMETER_E_INVALID_ARGUMENT, NULL,
+                  "measure_at(NULL session)");
+    expect_status(api.track_start(NULL, on_point, NULL), OMNIMETER_E_INVALID_ARGUMENT, NULL,
+                  "track_start(NULL session)");
+    expect_status(api.track_stop(NULL), OMNIMETER_E_INVALID_ARGUMENT, NULL,
+                  "track_stop(NULL session)");
+    api.close(NULL);
+  }
+}
+
+int main(int argc, char** argv) {
+  void* lib;
+  if (argc != 3) {
+    fprintf(stderr, "usage: %s <libomnimeter_plugin.so> <data folder>\n", argv[0]);
+    return 2;
+  }
+  lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+  if (!lib) {
+    fprintf(stderr, "FAIL: dlopen %s: %s\n", argv[1], dlerror());
+    return 1;
+  }
+  if (!(resolve(lib, "omnimeter_abi_version", (void**)&api.abi_version) &&
+        resolve(lib, "omnimeter_version_string", (void**)&api.version_string) &&
+        resolve(lib, "omnimeter_open", (void**)&api.open) &&
+        resolve(lib, "omnimeter_measure_point", (void**)&api.measure_point) &&
+        resolve(lib, "omnimeter_aim", (void**)&api.aim) &&
+        resolve(lib, "omnimeter_measure_at", (void**)&api.measure_at) &&
+        resolve(lib, "omnimeter_track_start", (void**)&api.track_start) &&
+        resolve(lib, "omnimeter_track_stop", (void**)&api.track_stop) &&
+        resolve(lib, "omnimeter_last_error", (void**)&api.last_error) &&
+        resolve(lib, "omnimeter_close", (void**)&api.close) &&
+        resolve(lib, "omnimeter_home", (void**)&api.home) &&
+        resolve(lib, "omnimeter_get_status", (void**)&api.get_status) &&
+        resolve(lib, "omnimeter_status_name", (void**)&api.status_name))) {
+    return 1;
+  }
+  CHECK(api.abi_version() == OMNIMETER_ABI_VERSION, "ABI %u, header %d", api.abi_version(),
+        OMNIMETER_ABI_VERSION);
+  CHECK(strncmp(api.version_string(), "omnimeter ", 10) == 0, "version \"%s\"",
+        api.version_string());
+  /* Internal C++ symbols must not leak out of the plugin. */
+  CHECK(
+      dlsym(lib, "_ZN4omni12open_sessionERKNSt7__cxx1112basic_stringIcSt11char_traitsIcESaIcEEE") ==
+          NULL,
+      "omni::open_session is exported");
+  test_open_errors(argv[2]);
+  test_measure(argv[2]);
+  test_user_frame(argv[2]);
+  test_tracking(argv[2]);
+  dlclose(lib);
+  if (failures) {
+    fprintf(stderr, "%d check(s) failed\n", failures);
+    return 1;
+  }
+  printf("capi_host_test: all checks passed\n");
+  return 0;
+}

@@ -1,0 +1,123 @@
+// The session API: configuration parsing (errors name file and field), path resolution, the
+// output frame, and the fake instrument's geometry.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "plugin/session/fake_instrument.hpp"
+#include "plugin/session/session.hpp"
+
+namespace {
+
+std::string data_dir() {
+  const char* src = std::getenv("OMNI_SOURCE_DIR");
+  REQUIRE(src != nullptr);
+  return std::string(src) + "/tests/plugin/data";
+}
+
+// Writes a config into a fresh temporary folder and returns its path.
+std::string write_config(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "omni_session_test";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string error_of(const std::string& path) {
+  try {
+    omni::load_session_config(path);
+  } catch (const omni::FormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("session config: a fake session resolves paths against its folder") {
+  const omni::SessionConfig c = omni::load_session_config(data_dir() + "/fake-session.json");
+  CHECK(c.instrument == "fake");
+  CHECK(c.calibration_file == data_dir() + "/fake-calibration.json");
+  CHECK(c.frame_name == "ref");
+  CHECK(c.fake.target_in_ref_m.isApprox(Eigen::Vector3d(0.1, -0.05, 2.0)));
+  CHECK(c.fake.sigma_m == Approx(30e-6));
+  CHECK(c.fake.tilt_max_rad == Approx(60.0 * M_PI / 180.0));
+}
+
+TEST_CASE("session config: errors name the file and the field") {
+  const std::string head = R"({"format": "omnimeter.session", "version": 1, )";
+  CHECK_THAT(error_of(write_config("a.json", head + R"("calibration": "c.json"})")),
+             Catch::Contains("a.json") && Catch::Contains("instrument"));
+  CHECK_THAT(error_of(write_config("b.json", head + R"("instrument": "fake"})")),
+             Catch::Contains("calibration"));
+  CHECK_THAT(error_of(write_config("c.json", head + R"("instrument": "rig", "calibration": "x"})")),
+             Catch::Contains("camera"));
+  CHECK_THAT(error_of(write_config("d.json", R"({"format": "omnimeter.rig", "version": 1})")),
+             Catch::Contains("format"));
+  CHECK_THAT(error_of(write_config("e.json", head + R"("instrument": "fake", "calibration": "x",
+      "output_frame": {"name": "part", "rotation": [[1,0,0],[0,1,0],[0,0,2]],
+                       "translation_mm": [0,0,0]}})")),
+             Catch::Contains("output_frame.rotation"));
+  CHECK_THAT(error_of(write_config("f.json", head + R"("instrument": "fake", "calibration": "x",
+      "output_frame": {"name": "part"}})")),
+             Catch::Contains("output_frame"));
+  CHECK_THAT(error_of(write_config("g.json", head + R"("instrument": "fake", "calibration": "x",
+      "fake": {"pan_limits_deg": [10, -10]}})")),
+             Catch::Contains("fake.pan_limits_deg"));
+  CHECK_THAT(error_of(write_config("h.json", head + R"("instrument": "fake", "calibration": "x",
+      "output_frame": {"name": "has space"}})")),
+             Catch::Contains("output_frame.name"));
+}
+
+TEST_CASE("open_session: calibration problems are CalibrationErrors naming the file") {
+  CHECK_THROWS_MATCHES(
+      omni::open_session(data_dir() + "/fake-missing-calibration.json"), omni::CalibrationError,
+      Catch::Matchers::Predicate<omni::CalibrationError>([](const auto& e) {
+        return std::string(e.what()).find("no-such-calibration.json") != std::string::npos;
+      }));
+  CHECK_THROWS_AS(omni::open_session(data_dir() + "/fake-garbage-calibration.json"),
+                  omni::CalibrationError);
+  CHECK_THROWS_AS(omni::open_session(data_dir() + "/rig-session.json"), omni::NotAvailableError);
+}
+
+TEST_CASE("fake instrument: aiming puts the optical axis through the point") {
+  omni::FakeInstrumentConfig cfg;
+  omni::FakeInstrument fake(cfg);
+  const Eigen::Vector3d p(0.7, -0.3, 1.5);
+  fake.aim(p);
+  const omni::InstrumentStatus st = fake.status();
+  const Eigen::Vector3d d = omni::FakeInstrument::axis_direction(st.pan_rad, st.tilt_rad);
+  CHECK(d.cross(p.normalized()).norm() < 1e-12);
+  CHECK(d.dot(p) > 0);
+  CHECK(fake.aim_point().isApprox(p));
+  fake.home();
+  CHECK(fake.aim_point().isApprox(Eigen::Vector3d(0, 0, cfg.home_distance_m)));
+  CHECK_THROWS_AS(fake.aim(Eigen::Vector3d(0, 1, 0)), omni::OutOfReachError);
+  CHECK_THROWS_AS(fake.aim(Eigen::Vector3d(0, -2, 0.01)), omni::OutOfReachError);
+}
+
+TEST_CASE("session: a user frame maps points, covariances and aims") {
+  auto s = omni::open_session(data_dir() + "/fake-part-frame.json");
+  REQUIRE(s->frame_name() == "part");
+  auto& fake = dynamic_cast<omni::FakeInstrument&>(s->instrument());
+  const Eigen::Vector3d truth_part = s->config().frame_from_ref * fake.truth_in_ref();
+  CHECK(truth_part.isApprox(Eigen::Vector3d(0.06, 0.12, 2.03)));
+  const omni::MeasuredPoint p = s->measure_point();
+  CHECK(p.frame_name == "part");
+  const Eigen::Vector3d e = p.p_in_frame - truth_part;
+  CHECK(e.dot(p.cov_m2.inverse() * e) < 16.27);  // chi2(3), 99.9 %
+  s->aim(truth_part);
+  CHECK(s->aim_point().isApprox(truth_part));
+  CHECK(fake.aim_point().isApprox(fake.truth_in_ref()));
+}
+
+TEST_CASE("session: the fake target leaves the view when the stage turns away") {
+  auto s = omni::open_session(data_dir() + "/fake-session.json");
+  CHECK_NOTHROW(s->measure_point());
+  s->aim(Eigen::Vector3d(2.0, 0.0, 0.0));
+  CHECK_THROWS_AS(s->measure_point(), omni::NotVisibleError);
+  CHECK_THROWS_AS(s->aim(Eigen::Vector3d(NAN, 0, 1)), omni::InvalidArgument);
+}
