@@ -1,3 +1,3 @@
 omni_add_test(geometry_test
-  SOURCES rigid_test.cpp axis_line_test.cpp
+  SOURCES test_reseed.cpp rigid_test.cpp axis_line_test.cpp plane_fit_test.cpp circle_fit_test.cpp
   LINK omni::geometry)
