@@ -1,2 +1,9 @@
+# Point-level synthetic rig shared by the calibration/measurement tests and the benchmark.
+add_library(omni_calib_testkit STATIC testkit/synthetic_rig.cpp)
+target_include_directories(omni_calib_testkit PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omni_calib_testkit PUBLIC omni::calibration)
+omni_target_options(omni_calib_testkit)
+
 omni_add_test(calibration_projection_test SOURCES projection_test.cpp
   LINK omni::calibration ${VISP_LIBRARIES})
+omni_add_test(calibration_paper_test SOURCES paper_method_test.cpp LINK omni_calib_testkit)

@@ -1,0 +1,83 @@
+// The result of an axis calibration: the two-axis model, its parameter covariance, residual
+// statistics and provenance (docs/calibration.md; file format in calibration_file.hpp).
+//
+// Parameter order of `covariance` (Calibration::kNumParameters = 18), the order every part of the
+// project uses (measurement's J_cal, the file, the study):
+//   0..3   axis 1 in the tangent coordinates of AxisLine::plus at `model.axis1`
+//          (δ0, δ1 rotate the direction [rad], δ2, δ3 move the point [m]; basis of
+//          core/geometry/axis_line_basis.hpp)
+//   4..7   axis 2, likewise at `model.axis2`
+//   8..12  encoder 1 in linear form (see EncoderLinear): scale, b1, c1, b2, c2   [-, rad × 4]
+//   13..17 encoder 2, likewise
+// A parameter that was held fixed (not estimated) has zero rows and columns.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/kinematics/two_axis_model.hpp"
+
+namespace omni {
+
+/// An encoder model in the linear form the estimators use:
+///   true(r) = scale·r + Σ_h b_h·sin(h·r) + c_h·(cos(h·r) − 1)
+/// identical to EncoderModel with b_h = a_h·cos φ_h, c_h = a_h·sin φ_h (no singularity at a = 0).
+struct EncoderLinear {
+  static constexpr int kNumParameters = 5;
+  std::array<double, kNumParameters> p{1.0, 0.0, 0.0, 0.0, 0.0};  ///< scale, b1, c1, b2, c2
+
+  static EncoderLinear from_model(const EncoderModel& m);
+  EncoderModel to_model() const;
+
+  /// True angle for a reading on any scalar: `q` = the 5 parameters.
+  template <typename T>
+  static T evaluate(const T& reading, const T* q) {
+    using std::cos;
+    using std::sin;
+    return q[0] * reading + q[1] * sin(reading) + q[2] * (cos(reading) - T(1)) +
+           q[3] * sin(T(2) * reading) + q[4] * (cos(T(2) * reading) - T(1));
+  }
+};
+
+struct ResidualStats {
+  int observations = 0;       ///< image points used (outliers included)
+  double rms_px = 0;          ///< RMS reprojection error [px] (for the paper method: of PnP)
+  double max_px = 0;          ///< largest reprojection error [px]
+  int outliers = 0;           ///< points down-weighted by the robust loss
+  double pixel_sigma_px = 0;  ///< the pixel noise σ the covariance is scaled with
+  double circle_rms_m = 0;    ///< paper method: RMS distance of corners to their fitted circles
+  std::vector<double> per_camera_rms_px;  ///< per (aux) camera, in camera order
+};
+
+struct Provenance {
+  std::string software_version;     ///< omnimeter's version
+  std::string method;               ///< "paper", "bundle_outside", "bundle_inside"
+  std::string date_utc;             ///< ISO 8601, e.g. 2026-12-13T07:00:00Z
+  std::vector<std::string> inputs;  ///< sequence folders / files the data came from
+  std::string notes;
+};
+
+struct Calibration {
+  static constexpr int kNumParameters = 18;
+  using Covariance = Eigen::Matrix<double, kNumParameters, kNumParameters>;
+
+  TwoAxisModel model;
+  Covariance covariance = Covariance::Zero();    ///< order: see the file comment
+  std::array<bool, kNumParameters> estimated{};  ///< which parameters the method estimated
+  double pan_repeatability_rad = 0;   ///< σ of one pan reading (random), for measurement's Σ_ang
+  double tilt_repeatability_rad = 0;  ///< σ of one tilt reading
+  ResidualStats residuals;
+  Provenance provenance;
+
+  /// Names of the 18 parameters, in covariance order ("axis1.d0", ..., "encoder2.c2").
+  static const std::array<std::string, kNumParameters>& parameter_names();
+  /// 1-σ of parameter i (sqrt of the covariance diagonal).
+  double sigma(int i) const;
+};
+
+/// The current UTC time as ISO 8601 ("2026-12-13T07:00:00Z").
+std::string utc_now_iso8601();
+
+}  // namespace omni

@@ -1,0 +1,59 @@
+// A point-level synthetic rig for the calibration and measurement tests and the benchmark: the
+// reference rig's geometry (RIG.md "paper-2024") with exact projections plus Gaussian pixel and
+// encoder noise. No images: accuracy here is judged against the true model the data came from.
+#pragma once
+
+#include <random>
+#include <vector>
+
+#include "core/calibration/observations.hpp"
+#include "core/kinematics/two_axis_model.hpp"
+
+namespace omni::testkit {
+
+struct SyntheticRig {
+  TwoAxisModel truth;            ///< true axes and encoder models
+  double repeatability_rad = 0;  ///< σ of a reading (random)
+  double pixel_sigma_px = 0.05;  ///< σ of a detected corner/dot
+  PinholeKud main_camera;
+  std::vector<PinholeKud> aux_cameras;
+  std::vector<Rigid3d> aux_from_ref;  ///< fixed aux cameras
+  Rigid3d ref_from_board;             ///< board on the moving part, in R at zero readings
+  std::vector<Eigen::Vector3d> board_points;
+  Rigid3d ref_from_link;  ///< fixed link target seen by main and aux 0 at zero
+  std::vector<Eigen::Vector3d> link_points;
+  unsigned width = 2592, height = 1944;
+};
+
+/// The reference rig. `harmonics` false gives perfect encoders (scale 1, no harmonics).
+SyntheticRig make_rig(bool harmonics = true);
+
+struct SweepOptions {
+  double pan_step_deg = 2.0;   ///< axis-1 sweep over 360°
+  double tilt_step_deg = 2.0;  ///< axis-2 sweep over 360°
+  double pan_range_deg = 360.0;
+  double tilt_range_deg = 360.0;
+};
+
+/// The seed's outside-in data from the rig, noisy with `rng`.
+OutsideInData simulate_outside_in(const SyntheticRig& rig, std::mt19937& rng,
+                                  const SweepOptions& opt = {});
+
+/// Static 7×7 dot targets (15 mm pitch) placed at `distance_m` in front of the camera at the
+/// given (pan, tilt) [deg]; returns ref_from_target per target.
+std::vector<Rigid3d> place_targets(const SyntheticRig& rig,
+                                   const std::vector<std::pair<double, double>>& pan_tilt_deg,
+                                   double distance_m);
+std::vector<Eigen::Vector3d> dot_grid_points();
+
+/// Inside-out data: every (pan, tilt) reading of `readings_deg` at which some target is fully in
+/// view gives one view per visible target.
+InsideOutData simulate_inside_out(const SyntheticRig& rig, const std::vector<Rigid3d>& targets,
+                                  const std::vector<std::pair<double, double>>& readings_deg,
+                                  std::mt19937& rng);
+
+/// Largest |true model error − estimated model error| over readings in [lo, hi] [rad].
+double encoder_curve_error(const EncoderModel& truth, const EncoderModel& est, double lo_rad,
+                           double hi_rad);
+
+}  // namespace omni::testkit
