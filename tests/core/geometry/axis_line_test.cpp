@@ -2,11 +2,14 @@
 // (ceres/manifold_test_utils.h states them; that header needs gmock, so they are written out here):
 // Plus(x, 0) == x, Minus(x, x) == 0, Minus(Plus(x, δ), x) == δ, Plus(x, Minus(y, x)) == y, the
 // Jacobians match numeric differentiation, and MinusJacobian · PlusJacobian == I.
+// Ceres (and with it glog, whose CHECK would replace Catch's) must come before Catch.
+#include "core/geometry/axis_line_manifold.hpp"
+
+// Catch after Ceres: its CHECK wins.
 #include <catch2/catch.hpp>
 
 #include "core/common/error.hpp"
 #include "core/geometry/axis_line.hpp"
-#include "core/geometry/axis_line_manifold.hpp"
 #include "tests/core/geometry/test_random.hpp"
 
 using omni::AxisLine;
