@@ -18,3 +18,6 @@ set_tests_properties(capi_host_test PROPERTIES TIMEOUT 60)
 add_test(NAME capi_exports_test
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:omnimeter_plugin>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+
+omni_add_test(ippdme_protocol_test SOURCES ippdme/protocol_test.cpp LINK omni::ippdme TIMEOUT 60)
+omni_add_test(ippdme_engine_test SOURCES ippdme/engine_test.cpp LINK omni::ippdme TIMEOUT 60)
