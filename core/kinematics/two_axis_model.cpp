@@ -138,52 +138,79 @@ std::vector<TwoAxisModel::Aim> TwoAxisModel::aim_all(const Eigen::Vector3d& p_in
   const Eigen::Vector3d e1 = d.cross(helper).normalized();
   const Eigen::Vector3d e2 = d.cross(e1);
 
-  std::vector<Aim> out;
-  const Eigen::Vector3d v = p_in_ref.normalized();
-  for (const auto& [alpha0, beta0] : ideal_aims(axis1.direction, axis2.direction, d, v)) {
-    double alpha = alpha0, beta = beta0;
-    bool converged = false;
-    for (int it = 0; it < 50; ++it) {
-      const Eigen::Vector3d q = ref_from_cam(alpha, beta).inverse() * p_in_ref;  // target in cam
-      const double depth = q.dot(d);
-      if (!(depth > 0)) break;  // fell behind the camera: this start does not lead to an aim
-      const Eigen::Vector2d r(e1.dot(q) / depth, e2.dot(q) / depth);
-      if (r.norm() < 1e-15) {
-        converged = true;
-        break;
-      }
-      // dq/dθ_k = −(ω_k × q + v_k) for the body twist (v_k, ω_k) (docs/model.md "Aiming").
-      const Eigen::Matrix<double, 6, 2> jb = body_jacobian(alpha, beta);
+  // Newton on (α, β) for `model`: drives the target's unit direction in the camera, q̂, onto the
+  // ray d; the residual (e1·q̂, e2·q̂) is defined everywhere (also behind the camera, whose
+  // antipodal solutions are rejected below). Returns false if it does not converge.
+  auto newton = [&](const TwoAxisModel& model, double* alpha, double* beta) {
+    for (int it = 0; it < 60; ++it) {
+      const Eigen::Vector3d q = model.ref_from_cam(*alpha, *beta).inverse() * p_in_ref;
+      const double range = q.norm();
+      if (!(range > 0)) return false;
+      const Eigen::Vector3d qh = q / range;
+      const Eigen::Vector2d r(e1.dot(qh), e2.dot(qh));
+      if (r.norm() < 1e-15) return true;
+      // dq/dθ_k = −(ω_k × q + v_k) for the body twist (v_k, ω_k) (docs/model.md "Aiming");
+      // dq̂ = (I − q̂q̂ᵀ)·dq / |q|.
+      const Eigen::Matrix<double, 6, 2> jb = model.body_jacobian(*alpha, *beta);
       Eigen::Matrix2d jr;
       for (int k = 0; k < 2; ++k) {
         const Eigen::Vector3d dq = -(jb.col(k).tail<3>().cross(q) + jb.col(k).head<3>());
-        const double dd = dq.dot(d);
-        jr(0, k) = (e1.dot(dq) * depth - e1.dot(q) * dd) / (depth * depth);
-        jr(1, k) = (e2.dot(dq) * depth - e2.dot(q) * dd) / (depth * depth);
+        const Eigen::Vector3d dqh = (dq - qh * qh.dot(dq)) / range;
+        jr(0, k) = e1.dot(dqh);
+        jr(1, k) = e2.dot(dqh);
       }
       const Eigen::Vector2d step = jr.fullPivLu().solve(-r);
-      if (!step.allFinite()) break;
-      // Damp large steps: the Newton basin is wide but a step over π is never meaningful.
+      if (!step.allFinite()) return false;
       const double len = step.norm();
-      const double scale = len > 0.5 ? 0.5 / len : 1.0;
-      alpha += scale * step[0];
-      beta += scale * step[1];
-      if (len < 1e-14) {
-        converged = true;
-        break;
-      }
+      const double scale = len > 0.3 ? 0.3 / len : 1.0;  // small steps: stay on this face
+      *alpha += scale * step[0];
+      *beta += scale * step[1];
+      if (len < 1e-14) return true;
     }
-    if (!converged) continue;
+    return false;
+  };
+
+  std::vector<Aim> out;
+  auto keep = [&](double alpha, double beta) {
     const Eigen::Vector3d q = ref_from_cam(alpha, beta).inverse() * p_in_ref;
     Aim aim;
     aim.pan_rad = wrap_near(alpha, near_pan_rad);
     aim.tilt_rad = wrap_near(beta, near_tilt_rad);
     aim.residual_rad = std::atan2(q.cross(d).norm(), q.dot(d));
-    if (!(aim.residual_rad < 1e-9)) continue;
+    if (!(aim.residual_rad < 1e-9)) return;  // not converged, or the antipode (behind)
     const bool duplicate = std::any_of(out.begin(), out.end(), [&](const Aim& a) {
-      return std::abs(a.pan_rad - aim.pan_rad) < 1e-9 && std::abs(a.tilt_rad - aim.tilt_rad) < 1e-9;
+      return std::abs(std::remainder(a.pan_rad - aim.pan_rad, kTwoPi)) < 1e-8 &&
+             std::abs(std::remainder(a.tilt_rad - aim.tilt_rad, kTwoPi)) < 1e-8;
     });
     if (!duplicate) out.push_back(aim);
+  };
+
+  const Eigen::Vector3d v = p_in_ref.normalized();
+  for (const auto& [alpha0, beta0] : ideal_aims(axis1.direction, axis2.direction, d, v)) {
+    // Continuation from the ideal model (axes through the origin of R, where the closed form is
+    // exact) to this one: the axis points grow from 0 to their values, so each face is followed
+    // to its own solution instead of two starts falling into one basin.
+    double alpha = alpha0, beta = beta0;
+    bool converged = true;
+    constexpr int kSteps = 8;
+    for (int step = 0; step <= kSteps && converged; ++step) {
+      const double t = static_cast<double>(step) / kSteps;
+      TwoAxisModel scaled = *this;
+      scaled.axis1.point = t * axis1.point;
+      scaled.axis2.point = t * axis2.point;
+      converged = newton(scaled, &alpha, &beta);
+    }
+    if (converged) keep(alpha, beta);
+  }
+  if (out.size() < 2) {
+    // Far from the ideal (large offsets, oblique axes, a target near the edge of the reachable
+    // set): search from a grid of starts over the whole torus of angles.
+    for (int i = 0; i < 12; ++i) {
+      for (int j = 0; j < 6; ++j) {
+        double alpha = -kPi + kTwoPi * i / 12, beta = -kPi + kTwoPi * j / 6;
+        if (newton(*this, &alpha, &beta)) keep(alpha, beta);
+      }
+    }
   }
   return out;
 }
