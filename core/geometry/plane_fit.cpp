@@ -41,9 +41,9 @@ Plane fit_plane_pca(const std::vector<Eigen::Vector3d>& points) {
     turning += (points[i] - centroid).cross(points[i + 1] - centroid);
   }
   const double along = turning.dot(plane.normal);
-  if (std::abs(along) > 1e-12 * std::max(1e-300, turning.norm()) && along != 0.0) {
+  if (std::abs(along) > 1e-9 * turning.norm() && along != 0.0) {
     if (along < 0) plane.normal = -plane.normal;
-  } else {
+  } else {  // the order turns neither way (e.g. a zig-zag): largest component positive
     Eigen::Index k = 0;
     plane.normal.cwiseAbs().maxCoeff(&k);
     if (plane.normal[k] < 0) plane.normal = -plane.normal;

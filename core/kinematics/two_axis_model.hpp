@@ -87,14 +87,19 @@ struct TwoAxisModel {
     double residual_rad = 0;  ///< angle between the pixel's ray and the direction to the target
   };
 
-  /// Inverse kinematics: angles at which the ray of the camera-frame direction `ray_in_cam` (unit;
-  /// the principal point's ray is (0,0,1)) passes through `p_in_ref`. Returns every solution found
-  /// (normally two, the "two faces"), each with pan wrapped nearest to `near_pan_rad`. Throws
-  /// InvalidArgument for non-finite input or a point on axis 1 (no unique aim).
+  /// Inverse kinematics: angles at which the ray of the camera-frame direction `ray_in_cam` (any
+  /// length; the principal point's ray is (0,0,1)) passes through `p_in_ref` in front of the
+  /// camera. Returns every solution found (normally two, the "two faces"; none if the point is
+  /// out of reach), each with pan wrapped nearest to `near_pan_rad` and tilt nearest to
+  /// `near_tilt_rad`; each ray misses the point by < 1e-9 rad. Method (docs/model.md "Aiming"):
+  /// closed form for ideal axes, continuation to this model, Newton; a grid search if fewer than
+  /// two faces are found. Throws InvalidArgument for non-finite input, a zero ray, or a point on
+  /// axis 1 (no unique aim).
   std::vector<Aim> aim_all(const Eigen::Vector3d& p_in_ref, const Eigen::Vector3d& ray_in_cam,
                            double near_pan_rad = 0, double near_tilt_rad = 0) const;
 
-  /// The solution within `limits` nearest to the current angles; std::nullopt if none is.
+  /// The solution within `limits` nearest (Euclidean in (pan, tilt)) to the current angles, any
+  /// turn of pan and tilt considered; std::nullopt if none is within the limits. Throws as aim_all.
   std::optional<Aim> aim(const Eigen::Vector3d& p_in_ref, const Eigen::Vector3d& ray_in_cam,
                          double current_pan_rad, double current_tilt_rad,
                          const StageLimits& limits = {}) const;
