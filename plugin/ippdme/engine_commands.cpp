@@ -205,7 +205,6 @@ void Engine::run_normal(const Command& c, Lock& lock, std::uint64_t generation, 
     no_args(c);
     data.push_back(std::string("IsHomed(") + (homed_ ? "1" : "0") + ")");
     data.push_back(std::string("IsUserEnabled(") + (user_enabled_ ? "1" : "0") + ")");
-    data.push_back(std::string("ErrStatus(") + (error_active_ ? "1" : "0") + ")");
     return;
   }
   if (n == "GetErrorInfo") {

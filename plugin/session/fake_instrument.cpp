@@ -83,6 +83,14 @@ void FakeInstrument::aim(const Eigen::Vector3d& p_in_ref) {
         << ", " << config_.tilt_max_rad * kRadToDeg << "] deg";
     throw OutOfReachError(msg.str());
   }
+  const double distance_m = p_in_ref.norm();
+  if (distance_m < config_.range_min_m || distance_m > config_.range_max_m) {
+    std::ostringstream msg;
+    msg.precision(6);
+    msg << "aim: the point is " << distance_m * 1e3 << " mm away, outside the measuring range ["
+        << config_.range_min_m * 1e3 << ", " << config_.range_max_m * 1e3 << "] mm";
+    throw OutOfReachError(msg.str());
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   pan_rad_ = pan;
   tilt_rad_ = tilt;

@@ -18,15 +18,16 @@ std::string resolve(const std::filesystem::path& base_dir, const std::string& p)
   return (base_dir / path).lexically_normal().string();
 }
 
+// A [min, max] pair at `key`, multiplied by `scale` (unit conversion).
 std::pair<double, double> limits(const io::JsonFile& f, const nlohmann::json& node,
-                                 const std::string& key, const std::string& where) {
+                                 const std::string& key, const std::string& where, double scale) {
   const nlohmann::json& a = f.at(node, key, where);
   const std::string field = where + "." + key;
   if (!a.is_array() || a.size() != 2 || !a[0].is_number() || !a[1].is_number()) {
-    f.fail(field, "expected [min, max] in degrees");
+    f.fail(field, "expected [min, max]");
   }
-  const double lo = a[0].get<double>() * kDegToRad;
-  const double hi = a[1].get<double>() * kDegToRad;
+  const double lo = a[0].get<double>() * scale;
+  const double hi = a[1].get<double>() * scale;
   if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
     f.fail(field, "expected finite min < max");
   }
@@ -52,10 +53,14 @@ FakeInstrumentConfig read_fake(const io::JsonFile& f) {
     c.seed = static_cast<unsigned>(s);
   }
   if (f.has(n, "pan_limits_deg")) {
-    std::tie(c.pan_min_rad, c.pan_max_rad) = limits(f, n, "pan_limits_deg", w);
+    std::tie(c.pan_min_rad, c.pan_max_rad) = limits(f, n, "pan_limits_deg", w, kDegToRad);
   }
   if (f.has(n, "tilt_limits_deg")) {
-    std::tie(c.tilt_min_rad, c.tilt_max_rad) = limits(f, n, "tilt_limits_deg", w);
+    std::tie(c.tilt_min_rad, c.tilt_max_rad) = limits(f, n, "tilt_limits_deg", w, kDegToRad);
+  }
+  if (f.has(n, "range_mm")) {
+    std::tie(c.range_min_m, c.range_max_m) = limits(f, n, "range_mm", w, 1e-3);
+    if (!(c.range_min_m > 0)) f.fail(w + ".range_mm", "expected 0 < min < max");
   }
   c.home_distance_m = f.number_or(n, "home_distance_mm", c.home_distance_m * 1e3, w) * 1e-3;
   if (!(c.home_distance_m > 0)) f.fail(w + ".home_distance_mm", "expected a positive value");

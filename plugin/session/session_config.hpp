@@ -34,6 +34,9 @@ struct FakeInstrumentConfig {
   double pan_min_rad = -3.0, pan_max_rad = 3.0;    ///< "pan_limits_deg": [min, max]
   double tilt_min_rad = -1.0, tilt_max_rad = 1.0;  ///< "tilt_limits_deg": [min, max]
   double home_distance_m = 2.0;  ///< "home_distance_mm": aim point along z after home()
+  /// "range_mm": [min, max] distance from the camera at which the target can be measured; an aim
+  /// point outside it is out of the instrument's measuring volume.
+  double range_min_m = 0.3, range_max_m = 10.0;
 };
 
 struct SessionConfig {

@@ -21,3 +21,6 @@ add_test(NAME capi_exports_test
 
 omni_add_test(ippdme_protocol_test SOURCES ippdme/protocol_test.cpp LINK omni::ippdme TIMEOUT 60)
 omni_add_test(ippdme_engine_test SOURCES ippdme/engine_test.cpp LINK omni::ippdme TIMEOUT 60)
+omni_add_test(ippdme_nist_replay_test SOURCES ippdme/nist_replay_test.cpp LINK omni::ippdme
+              TIMEOUT 60)
+omni_add_test(ippdme_server_test SOURCES ippdme/server_test.cpp LINK omni::ippdme TIMEOUT 60)

@@ -70,9 +70,8 @@ TEST_CASE("engine: session rules") {
   CHECK(h.run("00005 IsHomed()")[1] ==
         R"(00005 ! Error(2, 0514, "IsHomed", "Use ClearAllErrors to continue"))");
   CHECK(h.run("E0006 GetErrStatusE()") == Lines{"E0006 &", "E0006 # ErrStatus(1)", "E0006 %"});
-  CHECK(h.run("00007 GetXtdErrStatus()") == Lines{"00007 &", "00007 # IsHomed(0)",
-                                                  "00007 # IsUserEnabled(0)",
-                                                  "00007 # ErrStatus(1)", "00007 %"});
+  CHECK(h.run("00007 GetXtdErrStatus()") ==
+        Lines{"00007 &", "00007 # IsHomed(0)", "00007 # IsUserEnabled(0)", "00007 %"});
   h.ok("00008 ClearAllErrors()");
   CHECK(h.run("E0009 GetErrStatusE()")[1] == "E0009 # ErrStatus(0)");
   // Several sessions over one connection.
@@ -183,6 +182,8 @@ TEST_CASE("engine: instrument failures map to the spec's errors") {
   h.ok("00004 ClearAllErrors()");
   CHECK(h.run("00005 GoTo(X(0), Y(-2000), Z(50))")[1] ==
         R"(00005 ! Error(3, 1008, "GoTo", "Target position out of machine volume"))");
+  h.ok("00006 ClearAllErrors()");
+  CHECK(h.run("00006 GoTo(X(100), Y(-50), Z(20000))")[1].find("1008") != std::string::npos);
   h.ok("00006 ClearAllErrors()");
   CHECK(h.run("00007 PtMeas(X(1), IJK(0, 0, 0))")[1] ==
         R"(00007 ! Error(2, 1010, "PtMeas", "Vector has no norm"))");

@@ -97,6 +97,8 @@ TEST_CASE("fake instrument: aiming puts the optical axis through the point") {
   CHECK(fake.aim_point().isApprox(Eigen::Vector3d(0, 0, cfg.home_distance_m)));
   CHECK_THROWS_AS(fake.aim(Eigen::Vector3d(0, 1, 0)), omni::OutOfReachError);
   CHECK_THROWS_AS(fake.aim(Eigen::Vector3d(0, -2, 0.01)), omni::OutOfReachError);
+  CHECK_THROWS_AS(fake.aim(Eigen::Vector3d(0, 0, 0.2)), omni::OutOfReachError);   // too near
+  CHECK_THROWS_AS(fake.aim(Eigen::Vector3d(0, 0, 10.5)), omni::OutOfReachError);  // too far
 }
 
 TEST_CASE("session: a user frame maps points, covariances and aims") {
