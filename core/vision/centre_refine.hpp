@@ -1,0 +1,43 @@
+// Sub-pixel centre of a dark elliptic dot on a bright background, at full resolution.
+// docs/vision.md ("Centre refinement").
+//
+// The dot's window is its moment ellipse scaled by `inner_scale` (plus the blur's reach); the
+// background is a plane I_bg(u, v) fitted by least squares to a ring between `ring_inner` and
+// `ring_outer` times the ellipse (so the illumination gradient across the window does not bias
+// the centre); the dark level is the mean of the core (within `core_scale`). Each window pixel
+// weighs w = (I_bg − I)/(I_bg − I_dark), not clamped, so noise does not bias the sum. The centre
+// is the w-weighted centroid (the area centroid of the dot's image: blur and the pixel footprint
+// leave it unchanged), the area Σw; the window follows the centre for `iterations` rounds.
+// Pixel coordinates: u = column, v = row, integer at pixel centres.
+#pragma once
+
+#include <visp3/core/vpImage.h>
+
+#include <Eigen/Core>
+
+namespace omni::vision {
+
+struct RefineOptions {
+  double inner_scale = 1.35;  ///< window = this × the dot ellipse, + blur margin
+  double margin_px = 2.5;     ///< added to the window radius (blur, edge pixels)
+  double ring_inner = 1.6;    ///< background ring, inner edge (× ellipse), + margin
+  double ring_outer = 2.1;    ///< background ring, outer edge (× ellipse), + margin
+  double core_scale = 0.5;    ///< core for the dark level (× ellipse)
+  int iterations = 2;
+  double min_contrast = 20.0;  ///< background − dark below this [grey]: not a dot
+};
+
+struct RefinedDot {
+  Eigen::Vector2d centre_px{0, 0};
+  Eigen::Matrix2d cov_px2 = Eigen::Matrix2d::Identity();  ///< second moments of the dark area
+  double area_px = 0;                                     ///< Σw: dark area [px²]
+  double contrast = 0;                                    ///< background − dark [grey]
+  double background_rms = 0;  ///< rms of the ring about its plane [grey]: the noise σ estimate
+  bool ok = false;            ///< false: window left the image, no contrast, or degenerate moments
+};
+
+/// Refines a dot seeded at `centre_px` with shape `cov_px2` (second moments of the dot, px²).
+RefinedDot refine_dot(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
+                      const Eigen::Matrix2d& cov_px2, const RefineOptions& options = {});
+
+}  // namespace omni::vision

@@ -1,0 +1,151 @@
+// Cold detection of the dot target (see dot_detector.hpp).
+#include "core/vision/dot_detector.hpp"
+
+#include <cmath>
+#include <map>
+#include <opencv2/calib3d.hpp>
+#include <string>
+
+#include "core/common/error.hpp"
+#include "core/vision/grid_symmetry.hpp"
+
+namespace omni::vision {
+namespace {
+
+// Homography lattice (x, y) → image (u, v) by normalised DLT on all points.
+bool lattice_homography(const std::vector<Eigen::Vector2d>& lat,
+                        const std::vector<Eigen::Vector2d>& img, Eigen::Matrix3d& h) {
+  std::vector<cv::Point2d> a, b;
+  for (size_t i = 0; i < lat.size(); ++i) {
+    a.emplace_back(lat[i].x(), lat[i].y());
+    b.emplace_back(img[i].x(), img[i].y());
+  }
+  if (a.size() < 4) return false;
+  cv::Mat m;
+  try {
+    m = cv::findHomography(a, b, 0);
+  } catch (const cv::Exception&) {
+    return false;
+  }
+  if (m.empty()) return false;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) h(i, j) = m.at<double>(i, j);
+  return true;
+}
+
+// |det| of the homography's Jacobian at lattice point p: image area of one lattice cell.
+double cell_area(const Eigen::Matrix3d& h, const Eigen::Vector2d& p) {
+  const Eigen::Vector3d q = h * p.homogeneous();
+  const double w = q.z();
+  Eigen::Matrix2d j;
+  for (int c = 0; c < 2; ++c)
+    for (int r = 0; r < 2; ++r) j(r, c) = (h(r, c) * w - q(r) * h(2, c)) / (w * w);
+  return std::abs(j.determinant());
+}
+
+LocatedDots locate_once(const vpImage<unsigned char>& image, const DotTarget& t,
+                        const DetectOptions& opt, const BlobOptions& bopt) {
+  const auto blobs = detect_blobs(image, bopt);
+  if (blobs.size() < 4)
+    throw NotVisibleError("no target in view: " + std::to_string(blobs.size()) +
+                          " dot-like blobs found");
+  std::vector<Eigen::Vector2d> centres;
+  std::vector<double> areas;
+  for (const auto& b : blobs) {
+    centres.push_back(b.centre_px);
+    areas.push_back(b.area_px);
+  }
+  const Lattice lat = find_lattice(centres, areas, opt.lattice);
+  const int need = opt.pose.method == PoseOptions::Method::kCornerP4P ? 4 : opt.pose.min_dots;
+  if (static_cast<int>(lat.size()) < std::max(need, 4))
+    throw NotVisibleError("no target in view: largest dot lattice has " +
+                          std::to_string(lat.size()) + " dots");
+  // Full-resolution refinement of every lattice member.
+  std::vector<RefinedDot> refined(lat.size());
+  std::vector<Eigen::Vector2d> lat_xy, img_xy;
+  std::vector<size_t> good;
+  for (size_t i = 0; i < lat.size(); ++i) {
+    const Blob& b = blobs[lat.blob[i]];
+    refined[i] = refine_dot(image, b.centre_px, b.cov_px2, opt.refine);
+    if (!refined[i].ok) continue;
+    good.push_back(i);
+    lat_xy.emplace_back(lat.x[i], lat.y[i]);
+    img_xy.push_back(refined[i].centre_px);
+  }
+  Eigen::Matrix3d h;
+  if (!lattice_homography(lat_xy, img_xy, h))
+    throw NotVisibleError("target dots are degenerate (no lattice homography)");
+  const double small = M_PI * 0.25 * t.dot_diameter_m * t.dot_diameter_m / (t.pitch_m * t.pitch_m);
+  const double cue =
+      M_PI * 0.25 * t.cue_dot_diameter_m * t.cue_dot_diameter_m / (t.pitch_m * t.pitch_m);
+  const double split = std::sqrt(small * cue);
+  std::vector<std::pair<int, int>> cue_xy;
+  std::vector<int> kind(lat.size(), -1);  // −1 unusable, 0 normal, 1 cue
+  for (size_t i : good) {
+    const double ratio = refined[i].area_px / cell_area(h, Eigen::Vector2d(lat.x[i], lat.y[i]));
+    if (ratio < opt.min_area_fraction * small || ratio > opt.max_area_multiple * cue) continue;
+    kind[i] = ratio > split ? 1 : 0;
+    if (kind[i] == 1) cue_xy.emplace_back(lat.x[i], lat.y[i]);
+  }
+  const auto matches = match_cue(t, cue_xy);
+  if (matches.empty())
+    throw NotVisibleError("orientation cue not found: " + std::to_string(cue_xy.size()) +
+                          " large dots where the target has " + std::to_string(t.cue_dots.size()) +
+                          " in its pattern (cue occluded, or another target)");
+  if (matches.size() > 1) throw NotVisibleError("orientation cue is ambiguous");
+  const CueMatch& m = matches[0];
+  if (m.map.det() < 0)
+    throw NotVisibleError("mirrored view of the target refused (seen from behind or in a mirror)");
+  const LatticeMap inv = m.map.inverse();
+  LocatedDots out;
+  std::map<int, size_t> seen;
+  for (size_t i = 0; i < lat.size(); ++i) {
+    const auto cr = inv.apply(lat.x[i] - m.offset_x, lat.y[i] - m.offset_y);
+    const int c = cr.first, r = cr.second;
+    if (r < 0 || r >= t.rows || c < 0 || c >= t.cols) continue;  // stray blob on the lattice
+    const int index = t.index(r, c);
+    const bool should_be_cue = t.is_cue(r, c);
+    if (kind[i] < 0 || (kind[i] == 1) != should_be_cue) {
+      if (refined[i].ok || kind[i] < 0) out.rejected_index.push_back(index);
+      continue;
+    }
+    if (seen.count(index)) continue;
+    seen[index] = i;
+    out.dot_index.push_back(index);
+    out.centroids_px.push_back(refined[i].centre_px);
+    out.cov_px2.push_back(refined[i].cov_px2);
+  }
+  return out;
+}
+
+}  // namespace
+
+LocatedDots locate_dots(const vpImage<unsigned char>& image, const DotTarget& t,
+                        const DetectOptions& opt) {
+  if (image.getWidth() == 0 || image.getHeight() == 0)
+    throw InvalidArgument("locate_dots: empty image");
+  try {
+    return locate_once(image, t, opt, opt.blobs);
+  } catch (const NotVisibleError& first) {
+    const std::string what = first.what();
+    // A mirrored view is an answer, not a miss: do not search again.
+    if (!opt.retry_full_resolution || opt.blobs.downsample == 1 ||
+        what.find("mirrored") != std::string::npos)
+      throw;
+    BlobOptions full = opt.blobs;
+    full.downsample = 1;
+    return locate_once(image, t, opt, full);
+  }
+}
+
+TargetObservation detect_dot_target(const vpImage<unsigned char>& image,
+                                    const vpCameraParameters& cam, const DotTarget& t,
+                                    const DetectOptions& opt) {
+  const LocatedDots dots = locate_dots(image, t, opt);
+  TargetObservation obs = estimate_dot_pose(cam, t, dots.dot_index, dots.centroids_px, opt.pose);
+  obs.rejected_index.insert(obs.rejected_index.end(), dots.rejected_index.begin(),
+                            dots.rejected_index.end());
+  return obs;
+}
+
+}  // namespace omni::vision

@@ -1,0 +1,51 @@
+// Finding the dot target in a full frame with no seeds, and its pose. docs/vision.md ("Detection").
+//
+//   blobs (downsampled search, blob_detect.hpp) → lattice (dot_lattice.hpp) → full-resolution
+//   centre refinement (centre_refine.hpp) → cue classification by area relative to the local
+//   lattice cell (a perspective-invariant ratio: πd²/4 over pitch²) → orientation by the cue
+//   (grid_symmetry.hpp; a mirrored view or an incomplete cue is refused) → pose (dot_pose.hpp).
+#pragma once
+
+#include <visp3/core/vpCameraParameters.h>
+#include <visp3/core/vpImage.h>
+
+#include "core/vision/blob_detect.hpp"
+#include "core/vision/centre_refine.hpp"
+#include "core/vision/dot_lattice.hpp"
+#include "core/vision/dot_pose.hpp"
+#include "core/vision/observation.hpp"
+#include "core/vision/target.hpp"
+
+namespace omni::vision {
+
+struct DetectOptions {
+  BlobOptions blobs;
+  LatticeOptions lattice;
+  RefineOptions refine;
+  PoseOptions pose;
+  bool retry_full_resolution = true;  ///< search again at full resolution if the first fails
+  /// Dots whose area/cell ratio is below this fraction of a normal dot's, or above this
+  /// multiple of a cue dot's, are not used (half occluded, merged with a stray blob).
+  double min_area_fraction = 0.6;
+  double max_area_multiple = 1.6;
+};
+
+/// A dot located in the image, before the pose: lattice-ordered and cue-identified.
+struct LocatedDots {
+  std::vector<int> dot_index;
+  std::vector<Eigen::Vector2d> centroids_px;
+  std::vector<Eigen::Matrix2d> cov_px2;
+  std::vector<int> rejected_index;  ///< lattice dots refused for their area (occlusion)
+};
+
+/// Locates and orders the target's dots. Throws NotVisibleError: no target in view, too few
+/// dots, orientation cue not found or ambiguous, or a mirrored view.
+LocatedDots locate_dots(const vpImage<unsigned char>& image, const DotTarget& target,
+                        const DetectOptions& options = {});
+
+/// locate_dots followed by estimate_dot_pose. Same errors.
+TargetObservation detect_dot_target(const vpImage<unsigned char>& image,
+                                    const vpCameraParameters& cam, const DotTarget& target,
+                                    const DetectOptions& options = {});
+
+}  // namespace omni::vision

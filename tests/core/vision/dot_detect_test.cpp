@@ -1,0 +1,63 @@
+// Dot-target detection, ordering and pose on rendered images, judged against the renderer's
+// ground truth (true projected dot centres, true poses), never against the estimator itself.
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cmath>
+
+#include "core/common/error.hpp"
+#include "core/sim/render.hpp"
+#include "core/vision/dot_detector.hpp"
+#include "tests/core/vision/fixtures.hpp"
+
+using namespace omni;
+using namespace omni::vision;
+using omni::test::view;
+
+namespace {
+
+struct Result {
+  TargetObservation obs;
+  double centre_rms_px = 0;    ///< corrected centres vs true projected centres
+  double centroid_rms_px = 0;  ///< uncorrected centroids vs true projected centres
+  int wrong_order = 0;
+};
+
+Result run(const vpCameraParameters& cam, unsigned w, unsigned h, const DotTarget& t,
+           const Rigid3d& cam_from_target, uint64_t seed, const sim::ImageFormation& f = {},
+           const std::vector<sim::PlanarObject>& extra = {}, const DetectOptions& opt = {}) {
+  std::vector<sim::PlanarObject> objects{{cam_from_target, t}};
+  objects.insert(objects.end(), extra.begin(), extra.end());
+  const auto img = sim::render(cam, w, h, objects, f, seed);
+  Result r;
+  r.obs = detect_dot_target(img, cam, t, opt);
+  const auto truth = sim::true_dot_centres(cam, cam_from_target, t);
+  double s = 0, s0 = 0;
+  for (size_t k = 0; k < r.obs.dot_index.size(); ++k) {
+    const auto& tp = truth[r.obs.dot_index[k]];
+    const Eigen::Vector2d tv(tp.get_u(), tp.get_v());
+    const double e = (r.obs.centres_px[k] - tv).norm();
+    s += e * e;
+    s0 += (r.obs.centroids_px[k] - tv).squaredNorm();
+    if (e > 2.0) ++r.wrong_order;
+  }
+  const double n = std::max<size_t>(1, r.obs.dot_index.size());
+  r.centre_rms_px = std::sqrt(s / n);
+  r.centroid_rms_px = std::sqrt(s0 / n);
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("reference view at 1.5 m: all 49 dots, ordered, centre rms <= 0.02 px", "[dots]") {
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  const Rigid3d pose = view(t, 1.5, 0.35, 0.3, 0.2, 0.01, -0.02);
+  const Result r = run(cam, test::kPaperWidth, test::kPaperHeight, t, pose, 11);
+  CHECK(r.obs.dots_used == 49);
+  CHECK(r.wrong_order == 0);
+  WARN("1.5 m: centre rms " << r.centre_rms_px << " px, uncorrected centroid rms "
+                            << r.centroid_rms_px << " px, reproj rms "
+                            << r.obs.reprojection_rms_px);
+  CHECK(r.centre_rms_px <= 0.02);
+}
