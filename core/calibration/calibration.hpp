@@ -48,7 +48,7 @@ struct ResidualStats {
   int outliers = 0;           ///< points down-weighted by the robust loss
   double pixel_sigma_px = 0;  ///< the pixel noise σ the covariance is scaled with
   double circle_rms_m = 0;    ///< paper method: RMS distance of corners to their fitted circles
-  std::vector<double> per_camera_rms_px;  ///< per (aux) camera, in camera order
+  std::vector<double> per_camera_rms_px;  ///< per (aux) camera, per coordinate, camera order
 };
 
 struct Provenance {

@@ -221,4 +221,23 @@ double encoder_curve_error(const EncoderModel& truth, const EncoderModel& est, d
   return worst;
 }
 
+double reconstruction_spread(const TwoAxisModel& est, const TwoAxisModel& truth) {
+  std::vector<Eigen::Vector3d> errs;
+  for (double pan = -180; pan < 180; pan += 10) {
+    for (double tilt : {-30.0, 0.0, 30.0}) {
+      const double a = pan * kDeg, b = tilt * kDeg;
+      const Rigid3d true_ref_from_cam = truth.ref_from_cam_readings(a, b);
+      const Eigen::Vector3d p_in_ref = true_ref_from_cam * Eigen::Vector3d(0.05, -0.03, 2.0);
+      const Eigen::Vector3d p_in_cam = true_ref_from_cam.inverse() * p_in_ref;
+      errs.push_back(est.ref_from_cam_readings(a, b) * p_in_cam - p_in_ref);
+    }
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& e : errs) mean += e;
+  mean /= static_cast<double>(errs.size());
+  double sq = 0;
+  for (const auto& e : errs) sq += (e - mean).squaredNorm();
+  return std::sqrt(sq / errs.size());
+}
+
 }  // namespace omni::testkit

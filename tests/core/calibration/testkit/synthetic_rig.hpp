@@ -56,4 +56,10 @@ InsideOutData simulate_inside_out(const SyntheticRig& rig, const std::vector<Rig
 double encoder_curve_error(const EncoderModel& truth, const EncoderModel& est, double lo_rad,
                            double hi_rad);
 
+/// What a user feels in relative measurements: a static point 2 m from the station, seen at
+/// readings over the whole pan range (tilt −30°, 0°, 30°), reconstructed with `est`; the RMS of
+/// its reconstruction errors about their mean [m] (a constant offset, common to all, cancels in
+/// distances).
+double reconstruction_spread(const TwoAxisModel& est, const TwoAxisModel& truth);
+
 }  // namespace omni::testkit

@@ -1,0 +1,79 @@
+// Bundle calibration with Ceres (MATH.md "Bundle calibration"; docs/calibration.md "Bundle").
+//
+// Outside-in (the seed's aux-camera data): aux camera c sees board point X_k at view i as
+//   u = π_c( cam_from_ref_c · M1(α_i)·M2(β_i) · ref_from_board · X_k )
+// plus the link target L at zero readings, seen by the main camera (u = π(ref_from_link·X), this
+// pins the gauge: the main camera at zero readings IS R) and by the link aux camera.
+// Inside-out: the main camera sees static target j at view i as
+//   u = π( [M1(α_i)·M2(β_i)]⁻¹ · ref_from_target_j · X_k ).
+// In both, α_i = E1(a_i + δa_i), β_i = E2(b_i + δb_i): E_k the encoder model in linear form
+// (EncoderLinear: scale, 2 harmonics; zero at zero, so R stays defined at zero readings), a_i, b_i
+// the readings and (δa_i, δb_i) a per-view correction with the encoder repeatability as a Gaussian
+// prior. Axis lines live on AxisLineManifold (4 DoF each). Pixel residuals are whitened by the
+// pixel σ (given, or estimated from the residuals) and robustified by Huber weights per point
+// (iteratively reweighted). The parameter covariance (ceres::Covariance, SPARSE_QR) is returned
+// in Calibration's documented 18-parameter order.
+//
+// Unobservable data are refused with omni::CalibrationError and the reason: too few views, an axis
+// turning less than `min_range_deg` (one static pose included), a rank-deficient Jacobian, or an
+// axis whose σ exceeds the limits below.
+#pragma once
+
+#include <vector>
+
+#include "core/calibration/calibration.hpp"
+#include "core/calibration/observations.hpp"
+
+namespace omni {
+
+struct BundleOptions {
+  /// σ of a detected point [px]; <= 0: estimated from the residuals (then re-solved).
+  double pixel_sigma_px = 0;
+  /// Prior σ of the per-view angle corrections = the encoders' repeatability [rad]; 0 treats the
+  /// readings as exact (no corrections; 5-15× worse in the pre-study, RIG.md).
+  double pan_repeatability_rad = 0.001 * M_PI / 180.0;
+  double tilt_repeatability_rad = 0.001 * M_PI / 180.0;
+  enum class Harmonics { Auto, Estimate, Fixed };
+  /// Auto: estimate an axis's harmonics only where its readings span >= `harmonics_min_range_deg`.
+  Harmonics harmonics = Harmonics::Auto;
+  double harmonics_min_range_deg = 90.0;
+  bool estimate_scale = true;
+  double huber_threshold = 3.0;  ///< in units of σ
+  int robust_rounds = 2;         ///< reweighting rounds after the first solve
+  int max_iterations = 100;
+  int num_threads = 2;
+  int min_views = 6;                     ///< fewer -> CalibrationError
+  double min_range_deg = 5.0;            ///< an axis turning less -> CalibrationError
+  double max_direction_sigma_deg = 0.5;  ///< a larger σ of an axis direction -> CalibrationError
+  double max_point_sigma_m = 0.005;      ///< a larger σ of an axis position -> CalibrationError
+  bool compute_covariance = true;
+  /// Throws InvalidArgument naming the bad option.
+  void check() const;
+};
+
+/// What the bundle found besides the calibration (for the study and diagnostics).
+struct BundleReport {
+  std::vector<Eigen::Vector2d> view_corrections_rad;  ///< per step (outside) / view (inside)
+  std::vector<Rigid3d> cam_from_ref;                  ///< outside-in: per aux camera
+  Rigid3d ref_from_board = Rigid3d::Identity();       ///< outside-in
+  std::vector<Rigid3d> ref_from_target;               ///< inside-out: per target
+  int iterations = 0;
+  double solve_seconds = 0;
+  double covariance_seconds = 0;
+  double final_cost = 0;
+};
+
+/// Outside-in bundle started from the paper method's result (run internally on the same data).
+Calibration calibrate_bundle_outside_in(const OutsideInData& data,
+                                        const BundleOptions& options = {},
+                                        BundleReport* report = nullptr);
+
+/// Inside-out bundle. `initial` (may be null) is the starting model; without one the axes are
+/// initialised from the screw axes of view pairs that differ in one reading only (CalibrationError
+/// if there are none).
+Calibration calibrate_bundle_inside_out(const InsideOutData& data,
+                                        const BundleOptions& options = {},
+                                        const TwoAxisModel* initial = nullptr,
+                                        BundleReport* report = nullptr);
+
+}  // namespace omni

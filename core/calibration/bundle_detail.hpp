@@ -1,0 +1,163 @@
+// Internals shared by the two bundle calibrations (not an API): parameter blocks of the model,
+// the reprojection functors, robust weighting and the covariance in Calibration's order.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/calibration/bundle.hpp"
+#include "core/calibration/pose_parameters.hpp"
+#include "core/calibration/projection.hpp"
+
+namespace omni::detail {
+
+/// The model as Ceres parameter blocks: axis k packed [n, o] (AxisLineManifold), encoder k as
+/// scale[1] and harmonics[4] = (b1, c1, b2, c2) (EncoderLinear).
+struct ModelBlocks {
+  double axis1[6], axis2[6];
+  double scale1[1], harm1[4], scale2[1], harm2[4];
+
+  explicit ModelBlocks(const TwoAxisModel& m);
+  TwoAxisModel model() const;
+  /// Blocks in Calibration's covariance order (tangent sizes 4, 4, 1, 4, 1, 4 = 18).
+  std::vector<const double*> ordered() const {
+    return {axis1, axis2, scale1, harm1, scale2, harm2};
+  }
+};
+
+/// ref_from_cam on any scalar from the model blocks, readings and a view correction.
+template <typename T>
+Rigid3<T> ref_from_cam_blocks(const T* a1, const T* a2, const T* s1, const T* h1, const T* s2,
+                              const T* h2, double pan_reading, double tilt_reading, const T* corr) {
+  const T pan_r = T(pan_reading) + corr[0];
+  const T tilt_r = T(tilt_reading) + corr[1];
+  const T q1[5] = {s1[0], h1[0], h1[1], h1[2], h1[3]};
+  const T q2[5] = {s2[0], h2[0], h2[1], h2[2], h2[3]};
+  const T pan = EncoderLinear::evaluate(pan_r, q1);
+  const T tilt = EncoderLinear::evaluate(tilt_r, q2);
+  return TwoAxisModel::ref_from_cam<T>(a1, a1 + 3, a2, a2 + 3, pan, tilt);
+}
+
+/// Per-point robust weights and the pixel σ, shared by the functors (updated between solves).
+struct Weighting {
+  double inv_sigma = 10.0;  ///< 1 / σ_px
+};
+
+/// One image of a point set: the residuals are w_k · (π(cam_from_X · X_k) − u_k) / σ.
+struct PointSet {
+  std::array<double, 5> k{};            ///< intrinsics
+  std::vector<Eigen::Vector3d> points;  ///< X_k in the set's own frame (board/target)
+  std::vector<Eigen::Vector2d> pixels;  ///< u_k
+  std::vector<double> weights;          ///< √(Huber weight) per point, 1 = inlier
+  const Weighting* weighting = nullptr;
+  int camera = 0;  ///< for per-camera statistics
+
+  template <typename T>
+  void residuals(const Rigid3<T>& cam_from_set, T* r) const {
+    const T kk[5] = {T(k[0]), T(k[1]), T(k[2]), T(k[3]), T(k[4])};
+    const T s = T(weighting->inv_sigma);
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Vec3<T> p = cam_from_set * points[i].cast<T>();
+      const Eigen::Matrix<T, 2, 1> uv = project_point<T>(kk, p);
+      const T w = T(weights[i]) * s;
+      r[2 * i] = w * (uv.x() - pixels[i].x());
+      r[2 * i + 1] = w * (uv.y() - pixels[i].y());
+    }
+  }
+};
+
+/// Outside-in: aux camera c sees the board at view (step) i.
+struct OutsideViewCost {
+  const PointSet* set;
+  double pan_reading, tilt_reading;
+  template <typename T>
+  bool operator()(const T* a1, const T* a2, const T* s1, const T* h1, const T* s2, const T* h2,
+                  const T* corr, const T* cam_from_ref, const T* ref_from_board, T* r) const {
+    const Rigid3<T> m =
+        ref_from_cam_blocks(a1, a2, s1, h1, s2, h2, pan_reading, tilt_reading, corr);
+    set->residuals<T>(pose_transform(cam_from_ref) * m * pose_transform(ref_from_board), r);
+    return true;
+  }
+};
+
+/// Inside-out: the main camera sees static target j at view i.
+struct InsideViewCost {
+  const PointSet* set;
+  double pan_reading, tilt_reading;
+  template <typename T>
+  bool operator()(const T* a1, const T* a2, const T* s1, const T* h1, const T* s2, const T* h2,
+                  const T* corr, const T* ref_from_target, T* r) const {
+    const Rigid3<T> m =
+        ref_from_cam_blocks(a1, a2, s1, h1, s2, h2, pan_reading, tilt_reading, corr);
+    set->residuals<T>(m.inverse() * pose_transform(ref_from_target), r);
+    return true;
+  }
+};
+
+/// A fixed camera sees a fixed target: π(cam_from_ref · ref_from_target · X) (cam_from_ref may be
+/// null: the main camera at zero readings, which is R).
+struct StaticViewCost {
+  const PointSet* set;
+  template <typename T>
+  bool operator()(const T* cam_from_ref, const T* ref_from_target, T* r) const {
+    set->residuals<T>(pose_transform(cam_from_ref) * pose_transform(ref_from_target), r);
+    return true;
+  }
+};
+struct MainStaticViewCost {
+  const PointSet* set;
+  template <typename T>
+  bool operator()(const T* ref_from_target, T* r) const {
+    set->residuals<T>(pose_transform(ref_from_target), r);
+    return true;
+  }
+};
+
+/// Prior on a view correction: r = δ / σ.
+struct CorrectionPrior {
+  double inv_sigma_pan, inv_sigma_tilt;
+  template <typename T>
+  bool operator()(const T* corr, T* r) const {
+    r[0] = corr[0] * T(inv_sigma_pan);
+    r[1] = corr[1] * T(inv_sigma_tilt);
+    return true;
+  }
+};
+
+/// A residual block of pixel residuals with the set it came from and how to evaluate its raw
+/// pixel errors at the current parameters.
+struct PixelBlock {
+  PointSet* set;
+  ceres::CostFunction* cost;  ///< owned by the problem
+  std::vector<double*> params;
+};
+
+/// Adds the model's blocks to `problem` with manifolds and constness from `options` and the
+/// reading ranges [rad]; returns the flags of estimated parameters (Calibration's order).
+std::array<bool, Calibration::kNumParameters> add_model_blocks(ceres::Problem* problem,
+                                                               ModelBlocks* b,
+                                                               const BundleOptions& options,
+                                                               double pan_range_rad,
+                                                               double tilt_range_rad);
+
+/// Refuses too few views or too small reading ranges (CalibrationError with the reason).
+void check_observable_ranges(const std::string& what, int views, double pan_range_rad,
+                             double tilt_range_rad, const BundleOptions& options);
+
+/// Solves with σ estimation and Huber reweighting (BundleOptions), filling `stats`.
+/// `eliminate` are the blocks to put first in the Schur ordering (view corrections).
+void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks,
+                  std::vector<PointSet>& sets, Weighting* weighting,
+                  const std::vector<double*>& eliminate, const BundleOptions& options,
+                  int num_cameras, ResidualStats* stats, BundleReport* report);
+
+/// The 18×18 covariance of the model blocks (tangent space, Calibration's order); refuses a
+/// rank-deficient Jacobian or axes with σ beyond the options' limits.
+Calibration::Covariance model_covariance(ceres::Problem* problem, const ModelBlocks& b,
+                                         const BundleOptions& options, BundleReport* report);
+
+}  // namespace omni::detail

@@ -1,0 +1,66 @@
+// Benchmark of the calibration core (docs/calibration.md "Performance"). Prints JSON with stable
+// keys and writes the same to --out FILE:
+//   bundle_calibration_s   inside-out bundle calibration (solve + covariance) of 720 views × 49
+//                          dots, synthetic point-level observations of the reference rig
+//   bundle_solve_s, bundle_covariance_s, bundle_views, bundle_points
+// measure_frames_per_s / decode_frames_per_s are absent: they need the end-to-end path.
+// It measures; it never asserts a time.
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "core/calibration/bundle.hpp"
+#include "core/io/atomic_file.hpp"
+#include "tests/core/calibration/testkit/synthetic_rig.hpp"
+
+int main(int argc, char** argv) {
+  std::string out_path;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--out") == 0) out_path = argv[i + 1];
+  }
+  try {
+    const omni::testkit::SyntheticRig rig = omni::testkit::make_rig(true);
+    std::mt19937 rng(42);
+    const auto targets =
+        omni::testkit::place_targets(rig, {{0, 0}, {90, 5}, {180, -5}, {270, 0}}, 2.0);
+    std::vector<std::pair<double, double>> readings;
+    for (double pc : {0.0, 90.0, 180.0, 270.0})
+      for (double dp = -8; dp <= 8; dp += 0.5)
+        for (double t = -6; t <= 6; t += 1) readings.emplace_back(pc + dp, t);
+    omni::InsideOutData data = omni::testkit::simulate_inside_out(rig, targets, readings, rng);
+    if (data.views.size() < 720) {
+      std::cerr << "bench: only " << data.views.size() << " views visible\n";
+      return 1;
+    }
+    data.views.resize(720);
+    size_t points = 0;
+    for (const auto& v : data.views) points += v.points_px.size();
+    omni::BundleOptions opt;
+    opt.pan_repeatability_rad = rig.repeatability_rad;
+    opt.tilt_repeatability_rad = rig.repeatability_rad;
+    opt.harmonics = omni::BundleOptions::Harmonics::Fixed;
+    opt.num_threads = 2;
+    omni::BundleReport report;
+    const auto t0 = std::chrono::steady_clock::now();
+    const omni::Calibration cal = omni::calibrate_bundle_inside_out(data, opt, nullptr, &report);
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    nlohmann::json j;
+    j["bundle_calibration_s"] = total;
+    j["bundle_solve_s"] = report.solve_seconds;
+    j["bundle_covariance_s"] = report.covariance_seconds;
+    j["bundle_iterations"] = report.iterations;
+    j["bundle_views"] = data.views.size();
+    j["bundle_points"] = points;
+    j["bundle_rms_px"] = cal.residuals.rms_px;
+    const std::string text = j.dump(2) + "\n";
+    std::cout << text;
+    if (!out_path.empty()) omni::io::write_file_atomic(out_path, text);
+  } catch (const std::exception& e) {
+    std::cerr << "bench_calibration: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
