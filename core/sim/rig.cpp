@@ -1,0 +1,350 @@
+#include "core/sim/rig.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/common/error.hpp"
+#include "core/io/atomic_file.hpp"
+#include "core/io/json_file.hpp"
+#include "core/io/sequence_pose.hpp"
+
+namespace omni::sim {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+using io::JsonFile;
+using nlohmann::json;
+
+json vec_json(const Eigen::Vector3d& v) { return json{v.x(), v.y(), v.z()}; }
+
+json camera_to_json(const SimCamera& c) {
+  const vpCameraParameters& k = c.intrinsics;
+  return json{{"name", c.name},      {"width_px", c.width_px}, {"height_px", c.height_px},
+              {"fx_px", k.get_px()}, {"fy_px", k.get_py()},    {"u0_px", k.get_u0()},
+              {"v0_px", k.get_v0()}, {"kud", k.get_kud()},     {"kdu", k.get_kdu()}};
+}
+
+SimCamera camera_from_json(const JsonFile& f, const json& node, const std::string& where,
+                           bool fixed) {
+  SimCamera c;
+  c.name = f.string(node, "name", where);
+  const int w = f.integer(node, "width_px", where);
+  const int h = f.integer(node, "height_px", where);
+  if (w <= 0) f.fail(where + ".width_px", "expected a positive image width");
+  if (h <= 0) f.fail(where + ".height_px", "expected a positive image height");
+  c.width_px = static_cast<unsigned>(w);
+  c.height_px = static_cast<unsigned>(h);
+  const double fx = f.number(node, "fx_px", where);
+  const double fy = f.number(node, "fy_px", where);
+  if (!(fx > 0)) f.fail(where + ".fx_px", "expected a positive focal length");
+  if (!(fy > 0)) f.fail(where + ".fy_px", "expected a positive focal length");
+  const double u0 = f.number(node, "u0_px", where);
+  const double v0 = f.number(node, "v0_px", where);
+  const double kud = f.number(node, "kud", where);
+  const double kdu = f.has(node, "kdu") ? f.number(node, "kdu", where)
+                                        : fit_kdu(fx, fy, u0, v0, kud, c.width_px, c.height_px);
+  c.intrinsics.initPersProjWithDistortion(fx, fy, u0, v0, kud, kdu);
+  if (fixed) c.ref_from_cam = io::pose_from_json(f, node, "ref_from_cam", where);
+  return c;
+}
+
+json axis_to_json(const AxisLine& a) {
+  return json{{"direction", vec_json(a.direction)}, {"point_m", vec_json(a.point)}};
+}
+
+AxisLine axis_from_json(const JsonFile& f, const json& node, const std::string& where) {
+  const Eigen::Vector3d d = f.vec3(node, "direction", where);
+  const Eigen::Vector3d p = f.vec3(node, "point_m", where);
+  if (!(d.norm() > 0.5 && d.norm() < 2.0)) {
+    f.fail(where + ".direction", "expected a (nearly) unit vector");
+  }
+  return AxisLine::make(d, p);
+}
+
+json encoder_to_json(const EncoderModel& e, const EncoderNoise& n) {
+  json harmonics = json::array();
+  for (int h = 0; h < EncoderModel::kHarmonics; ++h) {
+    harmonics.push_back({{"order", h + 1},
+                         {"amplitude_deg", e.amplitude_rad[h] / kDeg},
+                         {"phase_deg", e.phase_rad[h] / kDeg}});
+  }
+  return json{{"scale_error", e.scale - 1.0},
+              {"harmonics", harmonics},
+              {"noise_sigma_deg", n.sigma_rad / kDeg},
+              {"resolution_deg", n.resolution_rad / kDeg}};
+}
+
+void encoder_from_json(const JsonFile& f, const json& node, const std::string& where,
+                       EncoderModel* e, EncoderNoise* n) {
+  e->scale = 1.0 + f.number(node, "scale_error", where);
+  const json& hs = f.at(node, "harmonics", where);
+  if (!hs.is_array() || hs.size() != EncoderModel::kHarmonics) {
+    f.fail(where + ".harmonics",
+           "expected an array of " + std::to_string(EncoderModel::kHarmonics) + " harmonics");
+  }
+  for (size_t k = 0; k < hs.size(); ++k) {
+    const std::string w = where + ".harmonics[" + std::to_string(k) + "]";
+    const int order = f.integer(hs[k], "order", w);
+    if (order != static_cast<int>(k) + 1) {
+      f.fail(w + ".order", "expected order " + std::to_string(k + 1));
+    }
+    e->amplitude_rad[k] = f.number(hs[k], "amplitude_deg", w) * kDeg;
+    e->phase_rad[k] = f.number(hs[k], "phase_deg", w) * kDeg;
+  }
+  n->sigma_rad = f.number(node, "noise_sigma_deg", where) * kDeg;
+  n->resolution_rad = f.number(node, "resolution_deg", where) * kDeg;
+  if (n->sigma_rad < 0) f.fail(where + ".noise_sigma_deg", "expected >= 0");
+  if (n->resolution_rad < 0) f.fail(where + ".resolution_deg", "expected >= 0");
+}
+
+json target_to_json(const DotTarget& t) {
+  json cues = json::array();
+  for (const auto& rc : t.cue_dots) cues.push_back({rc.first, rc.second});
+  return json{{"name", t.name},
+              {"rows", t.rows},
+              {"cols", t.cols},
+              {"pitch_m", t.pitch_m},
+              {"dot_diameter_m", t.dot_diameter_m},
+              {"cue_dot_diameter_m", t.cue_dot_diameter_m},
+              {"cue_dots", cues},
+              {"margin_m", t.margin_m},
+              {"reference_point_in_target_m", vec_json(t.reference_point_in_target)}};
+}
+
+DotTarget target_from_json(const JsonFile& f, const json& node, const std::string& where) {
+  DotTarget t;
+  t.name = f.string(node, "name", where);
+  t.rows = f.integer(node, "rows", where);
+  t.cols = f.integer(node, "cols", where);
+  if (t.rows < 2) f.fail(where + ".rows", "expected at least 2");
+  if (t.cols < 2) f.fail(where + ".cols", "expected at least 2");
+  t.pitch_m = f.number(node, "pitch_m", where);
+  t.dot_diameter_m = f.number(node, "dot_diameter_m", where);
+  t.cue_dot_diameter_m = f.number(node, "cue_dot_diameter_m", where);
+  if (!(t.pitch_m > 0)) f.fail(where + ".pitch_m", "expected a positive pitch");
+  if (!(t.dot_diameter_m > 0 && t.dot_diameter_m < t.pitch_m)) {
+    f.fail(where + ".dot_diameter_m", "expected 0 < diameter < pitch");
+  }
+  if (!(t.cue_dot_diameter_m > 0 && t.cue_dot_diameter_m < t.pitch_m)) {
+    f.fail(where + ".cue_dot_diameter_m", "expected 0 < diameter < pitch");
+  }
+  t.cue_dots.clear();
+  const json& cues = f.at(node, "cue_dots", where);
+  if (!cues.is_array()) f.fail(where + ".cue_dots", "expected an array of [row, col]");
+  for (size_t k = 0; k < cues.size(); ++k) {
+    const json& rc = cues[k];
+    if (!rc.is_array() || rc.size() != 2 || !rc[0].is_number_integer() ||
+        !rc[1].is_number_integer() || rc[0].get<int>() < 0 || rc[0].get<int>() >= t.rows ||
+        rc[1].get<int>() < 0 || rc[1].get<int>() >= t.cols) {
+      f.fail(where + ".cue_dots[" + std::to_string(k) + "]", "expected [row, col] inside the grid");
+    }
+    t.cue_dots.emplace_back(rc[0].get<int>(), rc[1].get<int>());
+  }
+  t.margin_m = f.number(node, "margin_m", where);
+  t.reference_point_in_target = f.vec3(node, "reference_point_in_target_m", where);
+  return t;
+}
+
+json formation_to_json(const ImageFormation& i) {
+  return json{{"blur_sigma_px", i.blur_sigma_px},
+              {"noise_sigma_grey", i.noise_sigma_grey},
+              {"gradient", i.gradient},
+              {"black_grey", i.black},
+              {"white_grey", i.white},
+              {"background_grey", i.background}};
+}
+
+ImageFormation formation_from_json(const JsonFile& f, const json& node, const std::string& w) {
+  ImageFormation i;
+  i.blur_sigma_px = f.number(node, "blur_sigma_px", w);
+  i.noise_sigma_grey = f.number(node, "noise_sigma_grey", w);
+  i.gradient = f.number(node, "gradient", w);
+  i.black = f.integer(node, "black_grey", w);
+  i.white = f.integer(node, "white_grey", w);
+  i.background = f.integer(node, "background_grey", w);
+  try {
+    i.Check();
+  } catch (const InvalidArgument& e) {
+    f.fail(w, e.what());
+  }
+  return i;
+}
+
+}  // namespace
+
+const SimCamera& Rig::camera(const std::string& camera_name) const {
+  if (camera_name == main.name) return main;
+  for (const SimCamera& c : aux) {
+    if (c.name == camera_name) return c;
+  }
+  throw InvalidArgument("rig " + name + ": no camera named \"" + camera_name + "\"");
+}
+
+const StaticTarget& Rig::static_target(const std::string& target_name) const {
+  for (const StaticTarget& t : static_targets) {
+    if (t.name == target_name) return t;
+  }
+  throw InvalidArgument("rig " + name + ": no static target named \"" + target_name + "\"");
+}
+
+double fit_kdu(double px, double py, double u0, double v0, double kud, unsigned width_px,
+               unsigned height_px) {
+  // For distorted normalised coordinates x_d on a pixel grid, the undistorted x solves
+  // x_d = x·(1 + kud·|x|²) (Newton on the radius); ViSP's inverse model is x = x_d·(1 +
+  // kdu·|x_d|²), so kdu = Σ (x − x_d)·x_d·r_d² / Σ |x_d|²·r_d⁴ (linear least squares).
+  double num = 0, den = 0;
+  const int n = 41;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const double u = (width_px - 1.0) * j / (n - 1);
+      const double v = (height_px - 1.0) * i / (n - 1);
+      const double xd = (u - u0) / px, yd = (v - v0) / py;
+      const double rd = std::hypot(xd, yd);
+      if (rd < 1e-12) continue;
+      double r = rd;
+      for (int it = 0; it < 30; ++it) {
+        const double f = r * (1 + kud * r * r) - rd;
+        r -= f / (1 + 3 * kud * r * r);
+      }
+      const double s = r / rd;  // x = s·x_d
+      const double rd2 = rd * rd;
+      // residual per coordinate: (s − 1)·x_d − kdu·x_d·rd²; summed over x and y:
+      num += (s - 1) * rd2 * rd2;
+      den += rd2 * rd2 * rd2;
+    }
+  }
+  return den > 0 ? num / den : 0.0;
+}
+
+json rig_to_json(const Rig& rig) {
+  json doc = io::make_document(kRigFormat, kRigVersion);
+  doc["name"] = rig.name;
+  doc["seed"] = rig.seed;
+  doc["frame_interval_s"] = rig.frame_interval_s;
+  doc["main_camera"] = camera_to_json(rig.main);
+  json aux = json::array();
+  for (const SimCamera& c : rig.aux) {
+    json j = camera_to_json(c);
+    j["ref_from_cam"] = io::pose_to_json(c.ref_from_cam);
+    aux.push_back(j);
+  }
+  doc["aux_cameras"] = aux;
+  doc["stage"] = {{"axis1", axis_to_json(rig.stage.axis1)},
+                  {"axis2", axis_to_json(rig.stage.axis2)},
+                  {"encoder1", encoder_to_json(rig.stage.encoder1, rig.pan_noise)},
+                  {"encoder2", encoder_to_json(rig.stage.encoder2, rig.tilt_noise)},
+                  {"limits_deg",
+                   {{"pan_min", rig.limits.pan_min / kDeg},
+                    {"pan_max", rig.limits.pan_max / kDeg},
+                    {"tilt_min", rig.limits.tilt_min / kDeg},
+                    {"tilt_max", rig.limits.tilt_max / kDeg}}}};
+  doc["board"] = {{"inner_cols", rig.board.inner_cols},
+                  {"inner_rows", rig.board.inner_rows},
+                  {"square_m", rig.board.square_m},
+                  {"margin_m", rig.board.margin_m},
+                  {"cam_from_board", io::pose_to_json(rig.cam_from_board)}};
+  doc["target"] = target_to_json(rig.target);
+  if (!rig.target_file.empty()) doc["target"]["file"] = rig.target_file;
+  json statics = json::array();
+  for (const StaticTarget& t : rig.static_targets) {
+    statics.push_back({{"name", t.name}, {"ref_from_target", io::pose_to_json(t.ref_from_target)}});
+  }
+  doc["static_targets"] = statics;
+  doc["link_target"] = rig.link_target;
+  doc["image_formation"] = formation_to_json(rig.formation);
+  return doc;
+}
+
+Rig load_rig(const std::string& path) {
+  const JsonFile f = JsonFile::load(path, kRigFormat, kRigVersion);
+  const json& root = f.root();
+  Rig rig;
+  rig.name = f.string(root, "name");
+  const json& seed = f.at(root, "seed");
+  if (!seed.is_number_unsigned()) f.fail("seed", "expected a non-negative integer");
+  rig.seed = seed.get<uint64_t>();
+  rig.frame_interval_s = f.number(root, "frame_interval_s");
+  if (!(rig.frame_interval_s > 0)) f.fail("frame_interval_s", "expected a positive interval");
+  rig.main = camera_from_json(f, f.at(root, "main_camera"), "main_camera", false);
+  const json& aux = f.at(root, "aux_cameras");
+  if (!aux.is_array()) f.fail("aux_cameras", "expected an array");
+  for (size_t k = 0; k < aux.size(); ++k) {
+    rig.aux.push_back(camera_from_json(f, aux[k], "aux_cameras[" + std::to_string(k) + "]", true));
+  }
+  const json& stage = f.at(root, "stage");
+  rig.stage.axis1 = axis_from_json(f, f.at(stage, "axis1", "stage"), "stage.axis1");
+  rig.stage.axis2 = axis_from_json(f, f.at(stage, "axis2", "stage"), "stage.axis2");
+  encoder_from_json(f, f.at(stage, "encoder1", "stage"), "stage.encoder1", &rig.stage.encoder1,
+                    &rig.pan_noise);
+  encoder_from_json(f, f.at(stage, "encoder2", "stage"), "stage.encoder2", &rig.stage.encoder2,
+                    &rig.tilt_noise);
+  const json& lim = f.at(stage, "limits_deg", "stage");
+  rig.limits.pan_min = f.number(lim, "pan_min", "stage.limits_deg") * kDeg;
+  rig.limits.pan_max = f.number(lim, "pan_max", "stage.limits_deg") * kDeg;
+  rig.limits.tilt_min = f.number(lim, "tilt_min", "stage.limits_deg") * kDeg;
+  rig.limits.tilt_max = f.number(lim, "tilt_max", "stage.limits_deg") * kDeg;
+  if (!(rig.limits.pan_min < rig.limits.pan_max)) f.fail("stage.limits_deg", "pan_min >= pan_max");
+  if (!(rig.limits.tilt_min < rig.limits.tilt_max)) {
+    f.fail("stage.limits_deg", "tilt_min >= tilt_max");
+  }
+  const json& board = f.at(root, "board");
+  rig.board.inner_cols = f.integer(board, "inner_cols", "board");
+  rig.board.inner_rows = f.integer(board, "inner_rows", "board");
+  if (rig.board.inner_cols < 2) f.fail("board.inner_cols", "expected at least 2");
+  if (rig.board.inner_rows < 2) f.fail("board.inner_rows", "expected at least 2");
+  rig.board.square_m = f.number(board, "square_m", "board");
+  if (!(rig.board.square_m > 0)) f.fail("board.square_m", "expected a positive square size");
+  rig.board.margin_m = f.number(board, "margin_m", "board");
+  if (rig.board.margin_m < 0) f.fail("board.margin_m", "expected >= 0");
+  rig.cam_from_board = io::pose_from_json(f, board, "cam_from_board", "board");
+  rig.target = target_from_json(f, f.at(root, "target"), "target");
+  if (f.has(root, "target.file")) rig.target_file = f.string(root, "target.file");
+  const json& statics = f.at(root, "static_targets");
+  if (!statics.is_array()) f.fail("static_targets", "expected an array");
+  for (size_t k = 0; k < statics.size(); ++k) {
+    const std::string w = "static_targets[" + std::to_string(k) + "]";
+    rig.static_targets.push_back(
+        {f.string(statics[k], "name", w), io::pose_from_json(f, statics[k], "ref_from_target", w)});
+  }
+  rig.link_target = f.string(root, "link_target");
+  bool found = false;
+  for (const StaticTarget& t : rig.static_targets) found = found || t.name == rig.link_target;
+  if (!found) f.fail("link_target", "no static target named \"" + rig.link_target + "\"");
+  rig.formation = formation_from_json(f, f.at(root, "image_formation"), "image_formation");
+  return rig;
+}
+
+void save_rig(const Rig& rig, const std::string& path) {
+  io::write_file_atomic(path, rig_to_json(rig).dump(2) + "\n");
+}
+
+std::string default_share_dir() {
+  if (const char* env = std::getenv("OMNI_SHARE_DIR"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  std::error_code ec;
+  // The source tree's share/, from this file's compile-time path (core/sim/rig.cpp).
+  const std::string built =
+      (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "share")
+          .string();
+  if (!built.empty() && std::filesystem::is_directory(built + "/rigs", ec)) return built;
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n > 0) {
+    buf[n] = '\0';
+    const std::filesystem::path exe(buf);
+    const std::filesystem::path share = exe.parent_path().parent_path() / "share";
+    if (std::filesystem::is_directory(share / "rigs", ec)) return share.string();
+    const std::filesystem::path installed = share / "omnimeter";
+    if (std::filesystem::is_directory(installed / "rigs", ec)) return installed.string();
+  }
+  return built;
+}
+
+Rig load_default_rig() { return load_rig(default_share_dir() + "/rigs/paper-2024.json"); }
+
+}  // namespace omni::sim
