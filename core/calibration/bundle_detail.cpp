@@ -122,11 +122,10 @@ void pixel_errors(const std::vector<PixelBlock>& blocks, std::vector<std::vector
 
 }  // namespace
 
-void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks,
-                  std::vector<PointSet>& sets, Weighting* weighting,
-                  const std::vector<double*>& eliminate, const BundleOptions& options,
-                  int num_cameras, ResidualStats* stats, BundleReport* report) {
-  (void)sets;
+void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, double initial_sigma_px,
+                  Weighting* weighting, const std::vector<double*>& eliminate,
+                  const BundleOptions& options, int num_cameras, ResidualStats* stats,
+                  BundleReport* report) {
   ceres::Solver::Options so;
   so.num_threads = std::max(1, options.num_threads);
   so.max_num_iterations = options.max_iterations;
@@ -146,7 +145,8 @@ void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks,
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   }
   const bool estimate_sigma = !(options.pixel_sigma_px > 0);
-  weighting->inv_sigma = 1.0 / (estimate_sigma ? 0.1 : options.pixel_sigma_px);
+  weighting->inv_sigma =
+      1.0 / (estimate_sigma ? std::max(1e-4, initial_sigma_px) : options.pixel_sigma_px);
   int total_points = 0;
   for (const auto& b : blocks) total_points += static_cast<int>(b.set->points.size());
 
@@ -164,6 +164,8 @@ void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks,
       throw CalibrationError("bundle calibration: the solver failed: " + summary.message);
     }
     if (round + 1 == rounds) break;
+    // Warm restarts: the solution moves little, start with a wide trust region.
+    so.initial_trust_region_radius = 1e12;
     pixel_errors(blocks, &err);
     // σ from the inliers' errors (2 coordinates per point, the parameter count is negligible).
     bool changed = false;
@@ -179,7 +181,7 @@ void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks,
           }
       if (n > 0) {
         const double sigma = std::max(1e-4, std::sqrt(sq / (2.0 * n)));
-        if (std::abs(sigma * weighting->inv_sigma - 1.0) > 0.05) changed = true;
+        if (std::abs(sigma * weighting->inv_sigma - 1.0) > 0.1) changed = true;
         weighting->inv_sigma = 1.0 / sigma;
       }
     }

@@ -70,32 +70,112 @@ struct PointSet {
   }
 };
 
-/// Outside-in: aux camera c sees the board at view (step) i.
-struct OutsideViewCost {
-  const PointSet* set;
+/// Outside-in: aux camera c sees the board at view (step) i. Blocks: a1, a2, s1, h1, s2, h2,
+/// correction, cam_from_ref, ref_from_board (36 values).
+struct OutsideViewTransform {
+  static constexpr int kNumValues = 36;
   double pan_reading, tilt_reading;
   template <typename T>
-  bool operator()(const T* a1, const T* a2, const T* s1, const T* h1, const T* s2, const T* h2,
-                  const T* corr, const T* cam_from_ref, const T* ref_from_board, T* r) const {
+  Rigid3<T> operator()(T const* const* p) const {
     const Rigid3<T> m =
-        ref_from_cam_blocks(a1, a2, s1, h1, s2, h2, pan_reading, tilt_reading, corr);
-    set->residuals<T>(pose_transform(cam_from_ref) * m * pose_transform(ref_from_board), r);
-    return true;
+        ref_from_cam_blocks(p[0], p[1], p[2], p[3], p[4], p[5], pan_reading, tilt_reading, p[6]);
+    return pose_transform(p[7]) * m * pose_transform(p[8]);
   }
 };
 
-/// Inside-out: the main camera sees static target j at view i.
-struct InsideViewCost {
-  const PointSet* set;
+/// Inside-out: the main camera sees static target j at view i. Blocks: a1, a2, s1, h1, s2, h2,
+/// correction, ref_from_target (32 values).
+struct InsideViewTransform {
+  static constexpr int kNumValues = 32;
   double pan_reading, tilt_reading;
   template <typename T>
-  bool operator()(const T* a1, const T* a2, const T* s1, const T* h1, const T* s2, const T* h2,
-                  const T* corr, const T* ref_from_target, T* r) const {
+  Rigid3<T> operator()(T const* const* p) const {
     const Rigid3<T> m =
-        ref_from_cam_blocks(a1, a2, s1, h1, s2, h2, pan_reading, tilt_reading, corr);
-    set->residuals<T>(m.inverse() * pose_transform(ref_from_target), r);
+        ref_from_cam_blocks(p[0], p[1], p[2], p[3], p[4], p[5], pan_reading, tilt_reading, p[6]);
+    return m.inverse() * pose_transform(p[7]);
+  }
+};
+
+/// Reprojection residuals of one point set whose camera-from-set transform is `F` of the
+/// parameter blocks. The transform's derivative is taken once per view with Jets (forward mode);
+/// each point's Jacobian follows by the chain rule in doubles (the analytic derivative of
+/// project_point), which is what makes 720 views × 49 points fast. Equal to autodiff of the
+/// whole residual (tested in bundle_test.cpp).
+template <class F>
+class SetCost final : public ceres::CostFunction {
+ public:
+  static constexpr int N = F::kNumValues;
+  SetCost(F f, const PointSet* set, const std::vector<int>& block_sizes) : f_(f), set_(set) {
+    set_num_residuals(static_cast<int>(2 * set->points.size()));
+    *mutable_parameter_block_sizes() = block_sizes;
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const PointSet& s = *set_;
+    if (jacobians == nullptr) {
+      s.residuals<double>(f_(parameters), residuals);
+      return true;
+    }
+    using J = ceres::Jet<double, N>;
+    const std::vector<int>& sizes = parameter_block_sizes();
+    std::array<J, N> buf;
+    std::array<const J*, 16> ptr{};
+    int o = 0;
+    for (size_t b = 0; b < sizes.size(); ++b) {
+      ptr[b] = &buf[o];
+      for (int i = 0; i < sizes[b]; ++i, ++o) buf[o] = J(parameters[b][i], o);
+    }
+    const Rigid3<J> t = f_(ptr.data());
+    Eigen::Matrix3d r0;
+    Eigen::Vector3d t0;
+    Eigen::Matrix<double, 12, N> d;  // rows: R column-major (9), then t (3)
+    for (int c = 0; c < 3; ++c) {
+      for (int r = 0; r < 3; ++r) {
+        r0(r, c) = t.linear()(r, c).a;
+        d.row(3 * c + r) = t.linear()(r, c).v.transpose();
+      }
+      t0[c] = t.translation()[c].a;
+      d.row(9 + c) = t.translation()[c].v.transpose();
+    }
+    const double* k = s.k.data();
+    const double inv_sigma = s.weighting->inv_sigma;
+    Eigen::Matrix<double, 3, N> dp;
+    Eigen::Matrix<double, 2, N> jr;
+    for (size_t i = 0; i < s.points.size(); ++i) {
+      const Eigen::Vector3d& x_s = s.points[i];
+      const Eigen::Vector3d p = r0 * x_s + t0;
+      dp = x_s.x() * d.template middleRows<3>(0) + x_s.y() * d.template middleRows<3>(3) +
+           x_s.z() * d.template middleRows<3>(6) + d.template middleRows<3>(9);
+      const double iz = 1.0 / p.z();
+      const double x = p.x() * iz, y = p.y() * iz;
+      const double f = 1.0 + k[4] * (x * x + y * y);
+      const double w = s.weights[i] * inv_sigma;
+      residuals[2 * i] = w * (k[2] + k[0] * x * f - s.pixels[i].x());
+      residuals[2 * i + 1] = w * (k[3] + k[1] * y * f - s.pixels[i].y());
+      Eigen::Matrix2d duv_dxy;
+      duv_dxy << k[0] * (f + 2 * k[4] * x * x), k[0] * 2 * k[4] * x * y, k[1] * 2 * k[4] * x * y,
+          k[1] * (f + 2 * k[4] * y * y);
+      Eigen::Matrix<double, 2, 3> dxy_dp;
+      dxy_dp << iz, 0, -x * iz, 0, iz, -y * iz;
+      jr.noalias() = (w * duv_dxy * dxy_dp) * dp;
+      int off = 0;
+      for (size_t b = 0; b < sizes.size(); ++b) {
+        if (jacobians[b]) {
+          for (int rr = 0; rr < 2; ++rr) {
+            double* row = jacobians[b] + (2 * i + rr) * sizes[b];
+            for (int c = 0; c < sizes[b]; ++c) row[c] = jr(rr, off + c);
+          }
+        }
+        off += sizes[b];
+      }
+    }
     return true;
   }
+
+ private:
+  F f_;
+  const PointSet* set_;
 };
 
 /// A fixed camera sees a fixed target: π(cam_from_ref · ref_from_target · X) (cam_from_ref may be
@@ -149,11 +229,12 @@ void check_observable_ranges(const std::string& what, int views, double pan_rang
                              double tilt_range_rad, const BundleOptions& options);
 
 /// Solves with σ estimation and Huber reweighting (BundleOptions), filling `stats`.
-/// `eliminate` are the blocks to put first in the Schur ordering (view corrections).
-void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks,
-                  std::vector<PointSet>& sets, Weighting* weighting,
-                  const std::vector<double*>& eliminate, const BundleOptions& options,
-                  int num_cameras, ResidualStats* stats, BundleReport* report);
+/// `eliminate` are the blocks to put first in the Schur ordering (view corrections);
+/// `initial_sigma_px` the σ to start from when it is estimated (e.g. from the PnP residuals).
+void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, double initial_sigma_px,
+                  Weighting* weighting, const std::vector<double*>& eliminate,
+                  const BundleOptions& options, int num_cameras, ResidualStats* stats,
+                  BundleReport* report);
 
 /// The 18×18 covariance of the model blocks (tangent space, Calibration's order); refuses a
 /// rank-deficient Jacobian or axes with σ beyond the options' limits.

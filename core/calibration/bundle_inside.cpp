@@ -138,11 +138,16 @@ Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleO
   // Per-view PnP (initialisation of the axes and the target poses).
   std::vector<Rigid3d> cam_from_target(data.views.size());
   std::vector<std::vector<Eigen::Vector3d>> view_points(data.views.size());
+  double pnp_sq = 0, pnp_dof = 0;
   for (size_t i = 0; i < data.views.size(); ++i) {
     const TargetView& v = data.views[i];
     for (int id : v.point_ids) view_points[i].push_back(data.targets[v.target][id]);
-    cam_from_target[i] = pose_from_points(data.camera, view_points[i], v.points_px);
+    double rms = 0;
+    cam_from_target[i] = pose_from_points(data.camera, view_points[i], v.points_px, &rms);
+    pnp_sq += rms * rms * 2.0 * v.points_px.size();
+    pnp_dof += 2.0 * v.points_px.size() - 6.0;
   }
+  const double sigma0 = pnp_dof > 0 ? std::sqrt(pnp_sq / pnp_dof) : 0.1;
   const TwoAxisModel start = initial ? *initial : initial_from_screws(data, cam_from_target);
   std::vector<std::array<double, 6>> ref_from_target(n_targets);
   std::vector<bool> seen(n_targets, false);
@@ -185,10 +190,9 @@ Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleO
     } else {
       problem.SetParameterBlockConstant(corr[i].data());
     }
-    auto* cost = new ceres::AutoDiffCostFunction<detail::InsideViewCost, ceres::DYNAMIC, 6, 6, 1, 4,
-                                                 1, 4, 2, 6>(
-        new detail::InsideViewCost{&s, v.pan_reading_rad, v.tilt_reading_rad},
-        static_cast<int>(2 * s.points.size()));
+    auto* cost = new detail::SetCost<detail::InsideViewTransform>(
+        detail::InsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, &s,
+        {6, 6, 1, 4, 1, 4, 2, 6});
     std::vector<double*> params{
         mb.axis1,  mb.axis2, mb.scale1,      mb.harm1,
         mb.scale2, mb.harm2, corr[i].data(), ref_from_target[v.target].data()};
@@ -197,7 +201,7 @@ Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleO
   }
 
   Calibration out;
-  detail::solve_robust(&problem, blocks, sets, &weighting, eliminate, options, 1, &out.residuals,
+  detail::solve_robust(&problem, blocks, sigma0, &weighting, eliminate, options, 1, &out.residuals,
                        report);
   if (options.compute_covariance) {
     out.covariance = detail::model_covariance(&problem, mb, options, report);

@@ -107,10 +107,9 @@ Calibration calibrate_bundle_outside_in(const OutsideInData& data, const BundleO
   for (const BoardView& v : data.views) {
     detail::PointSet* s =
         make_set(data.aux_cameras[v.camera], data.board_points, v.corners_px, v.camera);
-    auto* cost = new ceres::AutoDiffCostFunction<detail::OutsideViewCost, ceres::DYNAMIC, 6, 6, 1,
-                                                 4, 1, 4, 2, 6, 6>(
-        new detail::OutsideViewCost{s, v.pan_reading_rad, v.tilt_reading_rad},
-        static_cast<int>(2 * s->points.size()));
+    auto* cost = new detail::SetCost<detail::OutsideViewTransform>(
+        detail::OutsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, s,
+        {6, 6, 1, 4, 1, 4, 2, 6, 6});
     std::vector<double*> params{mb.axis1,
                                 mb.axis2,
                                 mb.scale1,
@@ -139,7 +138,10 @@ Calibration calibrate_bundle_outside_in(const OutsideInData& data, const BundleO
   }
 
   Calibration out;
-  detail::solve_robust(&problem, blocks, sets, &weighting, eliminate, options, num_cams,
+  // σ to start from: the PnP residuals of the paper method, corrected for PnP's 6 unknowns.
+  const double n_board = static_cast<double>(2 * data.board_points.size());
+  const double sigma0 = paper.residuals.rms_px * std::sqrt(n_board / (n_board - 6.0));
+  detail::solve_robust(&problem, blocks, sigma0, &weighting, eliminate, options, num_cams,
                        &out.residuals, report);
   if (options.compute_covariance) {
     out.covariance = detail::model_covariance(&problem, mb, options, report);

@@ -2,11 +2,14 @@
 // keys and writes the same to --out FILE:
 //   bundle_calibration_s   inside-out bundle calibration (solve + covariance) of 720 views × 49
 //                          dots, synthetic point-level observations of the reference rig
-//   bundle_solve_s, bundle_covariance_s, bundle_views, bundle_points
+//   bundle_calibration_cpu_s  the same in process CPU time (both threads; the wall time is
+//                          meaningless on a shared, overloaded host)
+//   bundle_solve_s, bundle_covariance_s, bundle_iterations, bundle_views, bundle_points
 // measure_frames_per_s / decode_frames_per_s are absent: they need the end-to-end path.
 // It measures; it never asserts a time.
 #include <chrono>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -44,11 +47,14 @@ int main(int argc, char** argv) {
     opt.num_threads = 2;
     omni::BundleReport report;
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     const omni::Calibration cal = omni::calibrate_bundle_inside_out(data, opt, nullptr, &report);
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     nlohmann::json j;
     j["bundle_calibration_s"] = total;
+    j["bundle_calibration_cpu_s"] = cpu;  // both threads' CPU time: meaningful on a loaded host
     j["bundle_solve_s"] = report.solve_seconds;
     j["bundle_covariance_s"] = report.covariance_seconds;
     j["bundle_iterations"] = report.iterations;
