@@ -8,3 +8,4 @@ omni_add_test(calibration_projection_test SOURCES projection_test.cpp
   LINK omni::calibration ${VISP_LIBRARIES})
 omni_add_test(calibration_paper_test SOURCES paper_method_test.cpp LINK omni_calib_testkit)
 omni_add_test(calibration_bundle_test SOURCES bundle_test.cpp LINK omni_calib_testkit)
+omni_add_test(calibration_set_cost_test SOURCES set_cost_test.cpp LINK omni_calib_testkit)
