@@ -6,3 +6,4 @@ omni_add_library(calibration
   SOURCES ${omni_calibration_sources}
   PUBLIC_LINK omni::kinematics omni::io Ceres::ceres
   PRIVATE_LINK ${VISP_LIBRARIES} opencv_core opencv_calib3d)
+target_compile_definitions(omni_calibration PRIVATE OMNI_SOFTWARE_VERSION="${PROJECT_VERSION}")

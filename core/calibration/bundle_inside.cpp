@@ -212,6 +212,7 @@ Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleO
   out.tilt_repeatability_rad = options.tilt_repeatability_rad;
   out.provenance.method = "bundle_inside";
   out.provenance.date_utc = utc_now_iso8601();
+  out.provenance.software_version = software_version();
   if (report) {
     report->view_corrections_rad.clear();
     for (const auto& c : corr) report->view_corrections_rad.emplace_back(c[0], c[1]);

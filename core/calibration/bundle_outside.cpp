@@ -152,6 +152,7 @@ Calibration calibrate_bundle_outside_in(const OutsideInData& data, const BundleO
   out.tilt_repeatability_rad = options.tilt_repeatability_rad;
   out.provenance.method = "bundle_outside";
   out.provenance.date_utc = utc_now_iso8601();
+  out.provenance.software_version = software_version();
   if (report) {
     report->view_corrections_rad.clear();
     for (const auto& c : corr) report->view_corrections_rad.emplace_back(c[0], c[1]);

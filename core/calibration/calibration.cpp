@@ -54,4 +54,12 @@ std::string utc_now_iso8601() {
   return buf;
 }
 
+std::string software_version() {
+#ifdef OMNI_SOFTWARE_VERSION
+  return OMNI_SOFTWARE_VERSION;
+#else
+  return "unknown";
+#endif
+}
+
 }  // namespace omni

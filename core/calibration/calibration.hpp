@@ -80,4 +80,7 @@ struct Calibration {
 /// The current UTC time as ISO 8601 ("2026-12-13T07:00:00Z").
 std::string utc_now_iso8601();
 
+/// omnimeter's version (the project version this library was built as), for provenance.
+std::string software_version();
+
 }  // namespace omni

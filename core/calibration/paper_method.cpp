@@ -244,6 +244,7 @@ Calibration calibrate_paper(const OutsideInData& data, const PaperOptions& optio
   }
   out.provenance.method = "paper";
   out.provenance.date_utc = utc_now_iso8601();
+  out.provenance.software_version = software_version();
   if (diagnostics) {
     diag.aux0_from_aux = aux0_from_aux;
     diag.ref_from_aux0 = ref_from_aux0;

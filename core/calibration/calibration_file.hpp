@@ -1,0 +1,37 @@
+// The calibration file: format "omnimeter.calibration", version 1, JSON (docs/calibration.md
+// "The calibration file"; ARCHITECTURE.md "Files").
+//
+// Units are SI and every key carries its unit where it has one: the file is read by the library
+// and by scripts, and mm/degrees would force a conversion of the covariance. Keys:
+//   format, version
+//   axes.axis1|axis2: direction (unit, in R), point_m (nearest point to R's origin, in R)
+//   encoders.encoder1|encoder2: scale, harmonics[{order, amplitude_rad, phase_rad}]
+//   repeatability_rad.pan|tilt
+//   covariance: parameters (18 names, Calibration's order), estimated (18 bools),
+//               units (per parameter), matrix (18 rows of 18)
+//   residuals: observations, rms_px, max_px, outliers, pixel_sigma_px, circle_rms_m,
+//              per_camera_rms_px
+//   provenance: software_version, method, date_utc, inputs[], notes
+// A file of another format or version is refused with FormatError naming the file and the
+// version; a missing or malformed field with FormatError naming the file and the field.
+#pragma once
+
+#include <string>
+
+#include "core/calibration/calibration.hpp"
+
+namespace omni {
+
+constexpr const char* kCalibrationFormat = "omnimeter.calibration";
+constexpr int kCalibrationVersion = 1;
+
+/// Writes `cal` to `path` atomically. Throws omni::Error naming the path on failure.
+void write_calibration(const std::string& path, const Calibration& cal);
+
+/// Reads and validates a calibration file (directions unit, covariance symmetric and finite).
+Calibration read_calibration(const std::string& path);
+
+/// The JSON document of a calibration (what write_calibration writes).
+std::string calibration_to_json(const Calibration& cal);
+
+}  // namespace omni
