@@ -11,7 +11,7 @@
 namespace omni::vision {
 
 struct BlobOptions {
-  int downsample = 2;               ///< 1, 2 or 4: block-average factor for the search image
+  int downsample = 4;               ///< 1, 2 or 4: block-average factor for the search image
   double min_area_px = 12.0;        ///< smallest blob kept [full-resolution px²]
   double max_area_fraction = 0.05;  ///< largest blob kept, as a fraction of the image area
   double min_fill = 0.75;       ///< area / area of the moment ellipse, lower bound (1 = ellipse)

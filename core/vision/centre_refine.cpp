@@ -5,94 +5,166 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
+#include <vector>
 
 namespace omni::vision {
+namespace {
+
+// The dot's moment ellipse as a quadratic form: q(d) = (A·dx² + 2B·dx·dy + C·dy²)/4 = 1 on the
+// boundary of a filled ellipse with these second moments.
+struct Ellipse {
+  double A, B, C, rho_min, rho_max;
+  explicit Ellipse(const Eigen::Matrix2d& cov) {
+    const Eigen::Matrix2d info = cov.inverse();
+    A = info(0, 0);
+    B = info(0, 1);
+    C = info(1, 1);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    rho_min = 2.0 * std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+    rho_max = 2.0 * std::sqrt(std::max(0.0, es.eigenvalues()(1)));
+  }
+  double q(double dx, double dy) const {
+    return 0.25 * (A * dx * dx + 2 * B * dx * dy + C * dy * dy);
+  }
+  // Column span [x0, x1] (relative) of the scaled ellipse q ≤ s² at row offset dy; false if empty.
+  bool span(double dy, double s, double& x0, double& x1) const {
+    const double disc = B * B * dy * dy - A * (C * dy * dy - 4.0 * s * s);
+    if (disc < 0) return false;
+    const double r = std::sqrt(disc);
+    x0 = (-B * dy - r) / A;
+    x1 = (-B * dy + r) / A;
+    return true;
+  }
+};
+
+}  // namespace
 
 RefinedDot refine_dot(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
                       const Eigen::Matrix2d& cov_px2, const RefineOptions& opt) {
   RefinedDot out;
   Eigen::Vector2d c = centre_px;
-  Eigen::Matrix2d cov = cov_px2;
+  if (!(cov_px2.determinant() > 1e-6) || !c.allFinite()) return out;
+  const Ellipse e(cov_px2);
+  if (!(e.rho_min > 0.3)) return out;
+  // Margins in units of the ellipse (conservative: along the minor axis).
+  const double mm = opt.margin_px / e.rho_min;
+  const double s_core = opt.core_scale;
+  const double s_ring0 = opt.ring_inner + mm, s_ring1 = opt.ring_outer + mm;
+  const double s_win = opt.inner_scale + mm;
   const int W = static_cast<int>(image.getWidth());
   const int H = static_cast<int>(image.getHeight());
-  for (int iter = 0; iter < std::max(1, opt.iterations); ++iter) {
-    if (!(cov.determinant() > 1e-6)) return out;
-    // Ellipse boundary of a filled ellipse: Mahalanobis distance 2 w.r.t. its moments.
-    // Scaled ellipses s·E plus a margin m: pixel p is inside if its distance along the ray from
-    // c, in units of the boundary, is below s + m/ρ (ρ: boundary radius along that ray).
-    const Eigen::Matrix2d info = cov.inverse();
-    const double major = 2.0 * std::sqrt(cov.eigenvalues().real().maxCoeff());
-    const double reach = opt.ring_outer * major + opt.margin_px + 1;
-    const int u0 = static_cast<int>(std::floor(c.x() - reach));
-    const int u1 = static_cast<int>(std::ceil(c.x() + reach));
-    const int v0 = static_cast<int>(std::floor(c.y() - reach));
-    const int v1 = static_cast<int>(std::ceil(c.y() + reach));
-    if (u0 < 0 || v0 < 0 || u1 >= W || v1 >= H) return out;
-    // Pass 1: background plane over the ring, dark level over the core.
-    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-    double dark_sum = 0, dark_n = 0, ring_n = 0, ring_s2 = 0;
+  const double reach_v = s_ring1 * std::sqrt(4.0 * e.A / (e.A * e.C - e.B * e.B)) + 1;
+  const double reach_u = s_ring1 * std::sqrt(4.0 * e.C / (e.A * e.C - e.B * e.B)) + 1;
+  auto inside_image = [&](const Eigen::Vector2d& p) {
+    return p.x() - reach_u >= 0 && p.y() - reach_v >= 0 && p.x() + reach_u <= W - 1 &&
+           p.y() + reach_v <= H - 1;
+  };
+  if (!inside_image(c)) return out;
+
+  // Pass 1 (once): background plane over the ring, dark level over the core, about c. The plane
+  // is refitted without ring pixels far darker than it (a neighbouring dot's blurred edge, a
+  // stray mark), so that they do not tilt it.
+  struct RingPx {
+    float dx, dy, g;
+  };
+  std::vector<RingPx> ring;
+  ring.reserve(1024);
+  double dark_sum = 0, dark_n = 0;
+  {
+    const int v0 = static_cast<int>(std::ceil(c.y() - reach_v));
+    const int v1 = static_cast<int>(std::floor(c.y() + reach_v));
     for (int v = v0; v <= v1; ++v) {
+      const double dy = v - c.y();
+      double x0, x1;
+      if (!e.span(dy, s_ring1, x0, x1)) continue;
+      const int u0 = std::max(0, static_cast<int>(std::ceil(c.x() + x0)));
+      const int u1 = std::min(W - 1, static_cast<int>(std::floor(c.x() + x1)));
       const unsigned char* row = image[static_cast<unsigned>(v)];
       for (int u = u0; u <= u1; ++u) {
-        const Eigen::Vector2d d(u - c.x(), v - c.y());
-        const double m = 0.5 * std::sqrt(d.dot(info * d));  // 1 on the dot's boundary
-        const double r = d.norm();
-        const double rho = m > 1e-9 ? r / m : 0.0;  // boundary radius along this ray [px]
-        const double mm = rho > 0 ? opt.margin_px / rho : 0.0;
-        const double g = row[u];
-        if (m <= opt.core_scale) {
-          dark_sum += g;
+        const double dx = u - c.x();
+        const double q = e.q(dx, dy);
+        if (q <= s_core * s_core) {
+          dark_sum += row[u];
           dark_n += 1;
-        } else if (m >= opt.ring_inner + mm && m <= opt.ring_outer + mm) {
-          const Eigen::Vector3d a(1.0, d.x(), d.y());
-          ata += a * a.transpose();
-          atb += a * g;
-          ring_n += 1;
-          ring_s2 += g * g;
+        } else if (q >= s_ring0 * s_ring0) {
+          ring.push_back(
+              {static_cast<float>(dx), static_cast<float>(dy), static_cast<float>(row[u])});
         }
       }
     }
-    if (dark_n < 1 || ring_n < 12) return out;
-    const Eigen::Vector3d plane = ata.ldlt().solve(atb);
-    const double dark = dark_sum / dark_n;
-    const double contrast = plane(0) - dark;
-    if (!(contrast >= opt.min_contrast)) return out;
-    // rms of the ring about the plane: Σg² − planeᵀ·atb over n.
-    out.background_rms = std::sqrt(std::max(0.0, (ring_s2 - plane.dot(atb)) / ring_n));
-    // Pass 2: weighted moments over the window.
-    double sw = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
-    for (int v = v0; v <= v1; ++v) {
-      const unsigned char* row = image[static_cast<unsigned>(v)];
-      for (int u = u0; u <= u1; ++u) {
-        const Eigen::Vector2d d(u - c.x(), v - c.y());
-        const double m = 0.5 * std::sqrt(d.dot(info * d));
-        const double r = d.norm();
-        const double rho = m > 1e-9 ? r / m : 0.0;
-        const double mm = rho > 0 ? opt.margin_px / rho : 0.0;
-        if (m > opt.inner_scale + mm) continue;
-        const double bg = plane(0) + plane(1) * d.x() + plane(2) * d.y();
-        const double w = (bg - row[u]) / (bg - dark);
-        sw += w;
-        su += w * d.x();
-        sv += w * d.y();
-        suu += w * d.x() * d.x();
-        suv += w * d.x() * d.y();
-        svv += w * d.y() * d.y();
-      }
+  }
+  if (dark_n < 1 || ring.size() < 12) return out;
+  Eigen::Vector3d plane(0, 0, 0);
+  double cut = -1e30;  // residual below which a ring pixel is left out
+  for (int fit = 0; fit < 2; ++fit) {
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+    double n = 0;
+    for (const auto& p : ring) {
+      if (fit > 0 && p.g - (plane(0) + plane(1) * p.dx + plane(2) * p.dy) < cut) continue;
+      const Eigen::Vector3d a(1.0, p.dx, p.dy);
+      ata += a * a.transpose();
+      atb += a * p.g;
+      n += 1;
     }
-    if (!(sw > 1.0)) return out;
-    const double mu = su / sw, mv = sv / sw;
-    c += Eigen::Vector2d(mu, mv);
-    Eigen::Matrix2d new_cov;
-    new_cov << suu / sw - mu * mu, suv / sw - mu * mv, suv / sw - mu * mv, svv / sw - mv * mv;
-    // Keep the seed's shape if the moments degenerate (noise on a tiny dot).
-    if (new_cov.determinant() > 0.25 * cov.determinant()) cov = new_cov;
-    out.area_px = sw;
-    out.contrast = contrast;
+    if (n < 12) return out;
+    plane = ata.ldlt().solve(atb);
+    double s2 = 0;
+    for (const auto& p : ring) {
+      const double r = p.g - (plane(0) + plane(1) * p.dx + plane(2) * p.dy);
+      if (r >= cut) s2 += r * r;
+    }
+    out.background_rms = std::sqrt(s2 / n);
+    cut = -std::max(6.0, 4.0 * out.background_rms);
+  }
+  const double dark = dark_sum / dark_n;
+  out.contrast = plane(0) - dark;
+  if (!(out.contrast >= opt.min_contrast)) return out;
+  {
+    // Pass 2: weighted moments over the window, recentred each round; the plane stays fixed
+    // (expressed about the first centre c0).
+    const Eigen::Vector2d c0 = c;
+    Eigen::Matrix2d cov = cov_px2;
+    for (int iter = 0; iter < std::max(1, opt.iterations); ++iter) {
+      if (!inside_image(c)) return out;
+      double sw = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
+      const double reach_w_v = s_win * std::sqrt(4.0 * e.A / (e.A * e.C - e.B * e.B)) + 1;
+      const int w0 = static_cast<int>(std::ceil(c.y() - reach_w_v));
+      const int w1 = static_cast<int>(std::floor(c.y() + reach_w_v));
+      for (int v = w0; v <= w1; ++v) {
+        const double dy = v - c.y();
+        double x0, x1;
+        if (!e.span(dy, s_win, x0, x1)) continue;
+        const int u0 = std::max(0, static_cast<int>(std::ceil(c.x() + x0)));
+        const int u1 = std::min(W - 1, static_cast<int>(std::floor(c.x() + x1)));
+        const unsigned char* row = image[static_cast<unsigned>(v)];
+        const double bg_row = plane(0) + plane(2) * (v - c0.y());
+        double rw = 0, rwu = 0, rwuu = 0;
+        for (int u = u0; u <= u1; ++u) {
+          const double dx = u - c.x();
+          const double bg = bg_row + plane(1) * (u - c0.x());
+          const double w = (bg - row[u]) / (bg - dark);
+          rw += w;
+          rwu += w * dx;
+          rwuu += w * dx * dx;
+        }
+        sw += rw;
+        su += rwu;
+        sv += rw * dy;
+        suu += rwuu;
+        suv += rwu * dy;
+        svv += rw * dy * dy;
+      }
+      if (!(sw > 1.0)) return out;
+      const double mu = su / sw, mv = sv / sw;
+      c += Eigen::Vector2d(mu, mv);
+      cov << suu / sw - mu * mu, suv / sw - mu * mv, suv / sw - mu * mv, svv / sw - mv * mv;
+      out.area_px = sw;
+      if (std::abs(mu) + std::abs(mv) < 1e-3) break;
+    }
+    out.cov_px2 = cov.determinant() > 0.25 * cov_px2.determinant() ? cov : cov_px2;
   }
   out.centre_px = c;
-  out.cov_px2 = cov;
   out.ok = true;
   return out;
 }

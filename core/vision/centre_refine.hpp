@@ -18,12 +18,12 @@
 namespace omni::vision {
 
 struct RefineOptions {
-  double inner_scale = 1.35;  ///< window = this × the dot ellipse, + blur margin
-  double margin_px = 2.5;     ///< added to the window radius (blur, edge pixels)
-  double ring_inner = 1.6;    ///< background ring, inner edge (× ellipse), + margin
-  double ring_outer = 2.1;    ///< background ring, outer edge (× ellipse), + margin
-  double core_scale = 0.5;    ///< core for the dark level (× ellipse)
-  int iterations = 2;
+  double inner_scale = 1.2;    ///< window = this × the dot ellipse, + blur margin
+  double margin_px = 2.2;      ///< added to the window radius (blur, edge pixels)
+  double ring_inner = 1.5;     ///< background ring, inner edge (× ellipse), + margin
+  double ring_outer = 1.9;     ///< background ring, outer edge (× ellipse), + margin
+  double core_scale = 0.5;     ///< core for the dark level (× ellipse)
+  int iterations = 3;          ///< window recentring rounds (stops early below 1e-3 px)
   double min_contrast = 20.0;  ///< background − dark below this [grey]: not a dot
 };
 

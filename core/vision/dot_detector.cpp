@@ -67,6 +67,17 @@ LocatedDots locate_once(const vpImage<unsigned char>& image, const DotTarget& t,
   for (size_t i = 0; i < lat.size(); ++i) {
     const Blob& b = blobs[lat.blob[i]];
     refined[i] = refine_dot(image, b.centre_px, b.cov_px2, opt.refine);
+    // A coarse search image gives a coarse shape: refine again with the refined one when the
+    // window was far off (area differs by > 10 %).
+    if (refined[i].ok && std::abs(refined[i].area_px - b.area_px) > 0.1 * refined[i].area_px) {
+      Eigen::Matrix2d shape = refined[i].cov_px2;
+      // The weighted moments include the blur (σ²) and pixel (1/12 px²) spread; remove them.
+      const double spread = opt.refine_blur_sigma_px * opt.refine_blur_sigma_px + 1.0 / 12;
+      if ((shape - spread * Eigen::Matrix2d::Identity()).determinant() > 0)
+        shape -= spread * Eigen::Matrix2d::Identity();
+      const RefinedDot again = refine_dot(image, refined[i].centre_px, shape, opt.refine);
+      if (again.ok) refined[i] = again;
+    }
     if (!refined[i].ok) continue;
     good.push_back(i);
     lat_xy.emplace_back(lat.x[i], lat.y[i]);
@@ -92,8 +103,11 @@ LocatedDots locate_once(const vpImage<unsigned char>& image, const DotTarget& t,
     throw NotVisibleError("orientation cue not found: " + std::to_string(cue_xy.size()) +
                           " large dots where the target has " + std::to_string(t.cue_dots.size()) +
                           " in its pattern (cue occluded, or another target)");
-  if (matches.size() > 1) throw NotVisibleError("orientation cue is ambiguous");
-  const CueMatch& m = matches[0];
+  std::vector<std::pair<int, int>> lattice_points;
+  for (size_t i = 0; i < lat.size(); ++i) lattice_points.emplace_back(lat.x[i], lat.y[i]);
+  const int chosen = choose_cue_match(t, matches, lattice_points);
+  if (chosen < 0) throw NotVisibleError("orientation cue is ambiguous");
+  const CueMatch& m = matches[chosen];
   if (m.map.det() < 0)
     throw NotVisibleError("mirrored view of the target refused (seen from behind or in a mirror)");
   const LatticeMap inv = m.map.inverse();
@@ -124,17 +138,20 @@ LocatedDots locate_dots(const vpImage<unsigned char>& image, const DotTarget& t,
                         const DetectOptions& opt) {
   if (image.getWidth() == 0 || image.getHeight() == 0)
     throw InvalidArgument("locate_dots: empty image");
-  try {
-    return locate_once(image, t, opt, opt.blobs);
-  } catch (const NotVisibleError& first) {
-    const std::string what = first.what();
-    // A mirrored view is an answer, not a miss: do not search again.
-    if (!opt.retry_full_resolution || opt.blobs.downsample == 1 ||
-        what.find("mirrored") != std::string::npos)
-      throw;
-    BlobOptions full = opt.blobs;
-    full.downsample = 1;
-    return locate_once(image, t, opt, full);
+  // Coarse-to-fine: the search image's factor halves after each miss (small, far dots).
+  BlobOptions bopt = opt.blobs;
+  for (;;) {
+    try {
+      return locate_once(image, t, opt, bopt);
+    } catch (const NotVisibleError& e) {
+      const std::string what = e.what();
+      // A mirrored view is an answer, not a miss: do not search again. (A cue not found may be
+      // too small dots in the coarse image: search again.)
+      if (!opt.retry_full_resolution || bopt.downsample == 1 ||
+          what.find("mirrored") != std::string::npos)
+        throw;
+      bopt.downsample /= 2;
+    }
   }
 }
 

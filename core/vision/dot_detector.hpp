@@ -23,11 +23,13 @@ struct DetectOptions {
   LatticeOptions lattice;
   RefineOptions refine;
   PoseOptions pose;
-  bool retry_full_resolution = true;  ///< search again at full resolution if the first fails
+  bool retry_full_resolution = true;  ///< on a miss, search again at half the downsampling
   /// Dots whose area/cell ratio is below this fraction of a normal dot's, or above this
   /// multiple of a cue dot's, are not used (half occluded, merged with a stray blob).
   double min_area_fraction = 0.6;
   double max_area_multiple = 1.6;
+  /// Expected optical blur σ [px], removed from measured moments when a dot's window is resized.
+  double refine_blur_sigma_px = 0.6;
 };
 
 /// A dot located in the image, before the pose: lattice-ordered and cue-identified.

@@ -16,13 +16,18 @@
 
 namespace omni::vision {
 
-/// An integer 2×2 orthogonal matrix {{a, b}, {c, d}}: (x, y) ↦ (a·x + b·y, c·x + d·y).
+/// An integer 2×2 matrix {{a, b}, {c, d}} with det ±1 (unimodular): (x, y) ↦ (a·x + b·y, c·x +
+/// d·y). The D4 elements are the orthogonal ones; an image lattice's reduced basis may differ from
+/// the target's axes by any unimodular map (a shear at strong obliquity along a diagonal).
 struct LatticeMap {
   int a, b, c, d;
   int det() const { return a * d - b * c; }
   std::pair<int, int> apply(int x, int y) const { return {a * x + b * y, c * x + d * y}; }
-  /// The inverse (the transpose, since the matrix is orthogonal).
-  LatticeMap inverse() const { return {a, c, b, d}; }
+  /// The inverse (exact for det ±1).
+  LatticeMap inverse() const {
+    const int s = det();
+    return {s * d, -s * b, -s * c, s * a};
+  }
 };
 
 /// The eight elements of D4; element 0 is the identity, 1..3 the rotations, 4..7 reflections.
@@ -38,9 +43,16 @@ struct CueMatch {
   int offset_x, offset_y;
 };
 
-/// All D4 elements and offsets that carry the target's cue set exactly onto `observed_cue`
-/// (lattice (x, y) points). Empty if none: the cue is incomplete or absent.
+/// All unimodular affine maps (lattice = map·(col, row) + offset) that carry the target's cue set
+/// exactly onto `observed_cue` (lattice (x, y) points). Empty if none: the cue is incomplete or
+/// absent. A cue may admit more than one such map (the L cue also maps onto itself by a
+/// shear-reflection); choose_cue_match picks among them with the whole lattice.
 std::vector<CueMatch> match_cue(const DotTarget& target,
                                 const std::vector<std::pair<int, int>>& observed_cue);
+
+/// Of `matches`, the one that puts the most of `lattice_points` inside the target's grid.
+/// Returns −1 if `matches` is empty or the best count is shared by maps that differ (ambiguous).
+int choose_cue_match(const DotTarget& target, const std::vector<CueMatch>& matches,
+                     const std::vector<std::pair<int, int>>& lattice_points);
 
 }  // namespace omni::vision
