@@ -141,7 +141,7 @@ def direction(pan_deg, elev_deg):  # ideal: pan to the right (+x), elevation up 
     return [math.sin(p) * math.cos(el), -math.sin(el), math.cos(p) * math.cos(el)]
 
 
-statics = [{"name": "static0", "ref_from_target": facing_target([0.25, -0.05, 3.0])}]
+statics = [{"name": "static0", "ref_from_target": facing_target([0.15, -0.03, 2.0])}]
 for k, (p, el, ex) in enumerate([(-40, -5, (0.10, 0.15, 0.0)), (-20, 8, (-0.12, 0.05, 0.1)),
                                  (-5, -12, (0.05, -0.15, 0.0)), (12, 15, (0.15, 0.10, -0.1)),
                                  (28, -6, (-0.08, -0.12, 0.05)), (45, 5, (0.12, -0.05, 0.0))]):
