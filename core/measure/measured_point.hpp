@@ -1,0 +1,44 @@
+// The project's one measured-point record (ARCHITECTURE.md "One type per idea"): what every face
+// (CLI CSV/JSON, C ABI, I++ server, study) reports for one measurement. SI inside: metres, m²,
+// radians, seconds; the faces convert to mm and degrees at their edge.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+namespace omni {
+
+enum class MeasureStatus {
+  kOk = 0,
+  kNotVisible,  ///< the target was not (fully enough) in view
+  kPoseFailed,  ///< dots found but no trustworthy pose
+  kBadInput,    ///< the frame's data were unusable (missing image, non-finite angles...)
+  kError,       ///< any other failure; see `message`
+};
+
+/// Stable lower-case name of a status ("ok", "not_visible", "pose_failed", "bad_input", "error").
+const char* status_name(MeasureStatus s);
+
+struct MeasuredPoint {
+  Eigen::Vector3d p_in_ref = Eigen::Vector3d::Zero();  ///< the target's reference point in R [m]
+  /// Σ_p [m²] = pose + angles + calibration contributions (MATH.md), and the three parts.
+  Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d covariance_pose_m2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d covariance_angles_m2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d covariance_calibration_m2 = Eigen::Matrix3d::Zero();
+  double pan_reading_rad = 0;  ///< encoder readings used (before the encoder model)
+  double tilt_reading_rad = 0;
+  double time_s = 0;  ///< exposure time, seconds (epoch of the source)
+  std::int64_t frame_id = -1;
+  double reprojection_rms_px = 0;
+  int dots_used = 0;
+  MeasureStatus status = MeasureStatus::kOk;
+  std::string message;  ///< why, when status != kOk
+
+  bool ok() const { return status == MeasureStatus::kOk; }
+  /// 1-σ along x, y, z of R [m].
+  Eigen::Vector3d sigma_m() const { return covariance_m2.diagonal().cwiseMax(0.0).cwiseSqrt(); }
+};
+
+}  // namespace omni

@@ -1,0 +1,2 @@
+omni_add_test(measure_point_test SOURCES point_measurement_test.cpp
+  LINK omni::measure omni_calib_testkit)
