@@ -10,3 +10,4 @@ omni_add_test(calibration_paper_test SOURCES paper_method_test.cpp LINK omni_cal
 omni_add_test(calibration_bundle_test SOURCES bundle_test.cpp LINK omni_calib_testkit)
 omni_add_test(calibration_set_cost_test SOURCES set_cost_test.cpp LINK omni_calib_testkit)
 omni_add_test(calibration_file_test SOURCES calibration_file_test.cpp LINK omni_calib_testkit)
+omni_add_test(calibration_intrinsics_test SOURCES intrinsics_test.cpp LINK omni_calib_testkit)

@@ -1,0 +1,138 @@
+#include "core/calibration/intrinsics.hpp"
+
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+
+#include "core/calibration/pose_parameters.hpp"
+#include "core/common/error.hpp"
+
+namespace omni {
+namespace {
+
+struct IntrinsicsCost {
+  Eigen::Vector3d x;
+  Eigen::Vector2d uv;
+  template <typename T>
+  bool operator()(const T* k, const T* pose, T* r) const {
+    const Vec3<T> p = apply_pose(pose, x.cast<T>().eval());
+    const Eigen::Matrix<T, 2, 1> pr = project_point<T>(k, p);
+    r[0] = pr.x() - T(uv.x());
+    r[1] = pr.y() - T(uv.y());
+    return true;
+  }
+};
+
+}  // namespace
+
+IntrinsicsResult calibrate_intrinsics(const std::vector<IntrinsicsView>& views, unsigned width,
+                                      unsigned height) {
+  if (width == 0 || height == 0) throw InvalidArgument("calibrate_intrinsics: zero image size");
+  if (views.size() < 3) {
+    throw CalibrationError("intrinsics: " + std::to_string(views.size()) +
+                           " images, at least 3 board images are needed (Zhang's method)");
+  }
+  std::vector<std::vector<cv::Point3f>> obj;
+  std::vector<std::vector<cv::Point2f>> img;
+  for (const IntrinsicsView& v : views) {
+    if (v.points.size() != v.pixels.size()) {
+      throw InvalidArgument("intrinsics: image '" + v.name +
+                            "': points and pixels differ in number");
+    }
+    if (v.points.size() < 6) {
+      throw CalibrationError("intrinsics: image '" + v.name + "' has " +
+                             std::to_string(v.points.size()) + " points, at least 6 are needed");
+    }
+    std::vector<cv::Point3f> o;
+    std::vector<cv::Point2f> i;
+    for (size_t k = 0; k < v.points.size(); ++k) {
+      if (std::abs(v.points[k].z()) > 1e-12) {
+        throw InvalidArgument("intrinsics: image '" + v.name + "': board points must have z = 0");
+      }
+      if (!v.pixels[k].allFinite()) {
+        throw InvalidArgument("intrinsics: image '" + v.name + "': non-finite pixel");
+      }
+      o.emplace_back(static_cast<float>(v.points[k].x()), static_cast<float>(v.points[k].y()), 0.f);
+      i.emplace_back(static_cast<float>(v.pixels[k].x()), static_cast<float>(v.pixels[k].y()));
+    }
+    obj.push_back(std::move(o));
+    img.push_back(std::move(i));
+  }
+  cv::Mat k_cv, dist;
+  std::vector<cv::Mat> rvecs, tvecs;
+  try {
+    cv::calibrateCamera(obj, img, cv::Size(static_cast<int>(width), static_cast<int>(height)), k_cv,
+                        dist, rvecs, tvecs,
+                        cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST);
+  } catch (const cv::Exception& e) {
+    throw CalibrationError(std::string("intrinsics: cv::calibrateCamera failed: ") + e.what());
+  }
+  double k[5] = {k_cv.at<double>(0, 0), k_cv.at<double>(1, 1), k_cv.at<double>(0, 2),
+                 k_cv.at<double>(1, 2), dist.at<double>(0)};
+  std::vector<std::array<double, 6>> poses(views.size());
+  ceres::Problem problem;
+  int n_res = 0;
+  for (size_t v = 0; v < views.size(); ++v) {
+    for (int i = 0; i < 3; ++i) {
+      poses[v][i] = rvecs[v].at<double>(i);
+      poses[v][3 + i] = tvecs[v].at<double>(i);
+    }
+    for (size_t p = 0; p < views[v].points.size(); ++p) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<IntrinsicsCost, 2, 5, 6>(
+                                   new IntrinsicsCost{views[v].points[p], views[v].pixels[p]}),
+                               nullptr, k, poses[v].data());
+      n_res += 2;
+    }
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = 100;
+  so.function_tolerance = 1e-14;
+  so.parameter_tolerance = 1e-14;
+  so.num_threads = 2;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!std::isfinite(summary.final_cost) || summary.termination_type == ceres::FAILURE) {
+    throw CalibrationError("intrinsics: refinement failed: " + summary.message);
+  }
+  IntrinsicsResult out;
+  out.width = width;
+  out.height = height;
+  out.camera.px = k[0];
+  out.camera.py = k[1];
+  out.camera.u0 = k[2];
+  out.camera.v0 = k[3];
+  out.camera.kud = k[4];
+  out.camera.validate();
+  out.camera.kdu = out.camera.fitted_kdu(0.5 * std::hypot(double(width), double(height)));
+  double total = 0;
+  for (size_t v = 0; v < views.size(); ++v) {
+    double sq = 0;
+    for (size_t p = 0; p < views[v].points.size(); ++p) {
+      const Eigen::Vector3d pc = apply_pose(poses[v].data(), views[v].points[p]);
+      sq += (project_point(out.camera, pc) - views[v].pixels[p]).squaredNorm();
+    }
+    total += sq;
+    out.per_image_rms_px.push_back(std::sqrt(sq / (2.0 * views[v].points.size())));
+    out.cam_from_board.push_back(pose_from_parameters(poses[v].data()));
+  }
+  out.rms_px = std::sqrt(total / n_res);
+  const int n_par = 5 + 6 * static_cast<int>(views.size());
+  const double sigma2 = n_res > n_par ? total / (n_res - n_par) : 0.0;
+  ceres::Covariance::Options co;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> blocks{{k, k}};
+  if (cov.Compute(blocks, &problem)) {
+    Eigen::Matrix<double, 5, 5, Eigen::RowMajor> c;
+    cov.GetCovarianceBlock(k, k, c.data());
+    out.covariance = c * sigma2;
+  } else {
+    throw CalibrationError(
+        "intrinsics: the intrinsics are not observable from these images (vary the board's "
+        "tilt and position)");
+  }
+  return out;
+}
+
+}  // namespace omni
