@@ -37,10 +37,8 @@ struct Ellipse {
   }
 };
 
-}  // namespace
-
-RefinedDot refine_dot(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
-                      const Eigen::Matrix2d& cov_px2, const RefineOptions& opt) {
+RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
+                       const Eigen::Matrix2d& cov_px2, const RefineOptions& opt) {
   RefinedDot out;
   Eigen::Vector2d c = centre_px;
   if (!(cov_px2.determinant() > 1e-6) || !c.allFinite()) return out;
@@ -166,6 +164,24 @@ RefinedDot refine_dot(const vpImage<unsigned char>& image, const Eigen::Vector2d
   }
   out.centre_px = c;
   out.ok = true;
+  return out;
+}
+
+}  // namespace
+
+RefinedDot refine_dot(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
+                      const Eigen::Matrix2d& cov_px2, const RefineOptions& opt) {
+  // The background ring is placed about the seed; if the centre moved by more than a quarter of
+  // the dot's minor radius the ring overlapped the dot: start again from the new centre.
+  RefinedDot out = refine_once(image, centre_px, cov_px2, opt);
+  Eigen::Vector2d seed = centre_px;
+  for (int restart = 0; restart < 3 && out.ok; ++restart) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov_px2);
+    const double rho_min = 2.0 * std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+    if ((out.centre_px - seed).norm() <= 0.25 * rho_min) break;
+    seed = out.centre_px;
+    out = refine_once(image, seed, cov_px2, opt);
+  }
   return out;
 }
 

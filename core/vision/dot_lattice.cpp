@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <numeric>
+#include <set>
 
 namespace omni::vision {
 namespace {
@@ -80,9 +81,15 @@ Lattice grow(const std::vector<Eigen::Vector2d>& c, const std::vector<double>& a
     queue.pop_front();
     const double tol = opt.tolerance * std::min(it.a.norm(), it.b.norm());
     const struct { int dx, dy; } steps[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-    for (const auto& st : steps) {
-      const Eigen::Vector2d d = st.dx * it.a + st.dy * it.b;
-      const int q = finder.nearest(c[it.blob] + d, tol);
+    for (const auto& st0 : steps) {
+      // One step; if nothing is there (an occluded dot), two steps, so that a hidden row or
+      // column does not cut the lattice in two.
+      auto st = st0;
+      int q = finder.nearest(c[it.blob] + st.dx * it.a + st.dy * it.b, tol);
+      if (q < 0) {
+        st = {2 * st0.dx, 2 * st0.dy};
+        q = finder.nearest(c[it.blob] + st.dx * it.a + st.dy * it.b, 1.5 * tol);
+      }
       if (q < 0) continue;
       const double ratio = areas[q] / areas[it.blob];
       if (ratio > opt.max_area_ratio || ratio < 1.0 / opt.max_area_ratio) continue;
@@ -97,8 +104,8 @@ Lattice grow(const std::vector<Eigen::Vector2d>& c, const std::vector<double>& a
       lat.y.push_back(ny);
       Item next{q, nx, ny, it.a, it.b};
       const Eigen::Vector2d step = c[q] - c[it.blob];
-      if (st.dx != 0) next.a = st.dx * step;
-      if (st.dy != 0) next.b = st.dy * step;
+      if (st.dx != 0) next.a = step / st.dx;
+      if (st.dy != 0) next.b = step / st.dy;
       queue.push_back(next);
     }
   }
@@ -126,16 +133,30 @@ Lattice find_lattice(const std::vector<Eigen::Vector2d>& centres, const std::vec
     return (centres[i] - med).squaredNorm() < (centres[j] - med).squaredNorm();
   });
   int tried = 0;
+  int best_edges = -1;
   for (int s : order) {
     if (tried >= opt.max_seeds) break;
     Eigen::Vector2d a, b;
     if (!seed_basis(centres, s, a, b)) continue;
     ++tried;
     Lattice lat = grow(centres, areas, s, a, b, opt);
-    if (lat.size() > best.size() || (lat.size() == best.size() && lat.conflicts < best.conflicts))
+    // Score: one-step adjacencies between members. A true grid has ≈ 2 per dot; a wrong, finer
+    // lattice (seeded on a stray blob between four dots, reaching the dots only by two-step
+    // bridges) has almost none.
+    std::set<std::pair<int, int>> cells;
+    for (size_t i = 0; i < lat.size(); ++i) cells.insert({lat.x[i], lat.y[i]});
+    int edges = 0;
+    for (const auto& p : cells)
+      edges += static_cast<int>(cells.count({p.first + 1, p.second}) +
+                                cells.count({p.first, p.second + 1}));
+    if (edges > best_edges || (edges == best_edges && lat.conflicts < best.conflicts)) {
       best = std::move(lat);
-    // A lattice holding most blobs with no conflict: no better seed to find.
-    if (best.conflicts == 0 && best.size() * 10 >= centres.size() * 9) break;
+      best_edges = edges;
+    }
+    // A lattice holding most blobs, well connected, with no conflict: no better seed to find.
+    if (best.conflicts == 0 && best.size() * 10 >= centres.size() * 9 &&
+        best_edges >= static_cast<int>(best.size()))
+      break;
   }
   return best;
 }

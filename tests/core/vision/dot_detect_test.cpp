@@ -2,6 +2,7 @@
 // ground truth (true projected dot centres, true poses), never against the estimator itself.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -90,4 +91,147 @@ TEST_CASE("reference view at 1.5 m: all 49 dots, ordered, centre rms <= 0.02 px"
                             << r.centroid_rms_px << " px, reproj rms "
                             << r.obs.reprojection_rms_px);
   CHECK(r.centre_rms_px <= 0.02);
+}
+
+namespace {
+
+// An object laid on the target's face, `lift_m` towards the camera, centred at target (x, y).
+sim::PlanarObject on_target(const Rigid3d& cam_from_target, double x_m, double y_m,
+                            const sim::FlatPatch& patch, double lift_m = 0.0005) {
+  Rigid3d local = Rigid3d::Identity();
+  local.translation() = Eigen::Vector3d(x_m, y_m, -lift_m);  // target z points into the board
+  return {cam_from_target * local, patch};
+}
+
+// Position error of the target reference point and rotation error, truth vs estimate.
+Eigen::Matrix<double, 6, 1> pose_error(const Rigid3d& est, const Rigid3d& truth) {
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = est.translation() - truth.translation();
+  const Eigen::AngleAxisd aa(est.linear() * truth.linear().transpose());
+  e.tail<3>() = aa.angle() * aa.axis();
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("a half-occluded dot is rejected, the rest measured as before", "[dots][occlusion]") {
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  const Rigid3d pose = view(t, 1.5, 0.3, 1.0, 0.4);
+  sim::ImageFormation f;
+  // A white card over the right half of dot (3, 3), another hiding row 5 entirely.
+  sim::FlatPatch half{0.0035, 0.009, f.white, false};
+  sim::FlatPatch bar{0.11, 0.01, f.white, false};
+  const std::vector<sim::PlanarObject> extra{
+      on_target(pose, 3 * t.pitch_m + 0.00175, 3 * t.pitch_m, half),
+      on_target(pose, 3 * t.pitch_m, 5 * t.pitch_m, bar)};
+  const Result r = run(cam, test::kPaperWidth, test::kPaperHeight, t, pose, 5, f, extra);
+  const auto used = [&](int idx) {
+    return std::find(r.obs.dot_index.begin(), r.obs.dot_index.end(), idx) != r.obs.dot_index.end();
+  };
+  CHECK_FALSE(used(t.index(3, 3)));
+  for (int c = 0; c < t.cols; ++c) CHECK_FALSE(used(t.index(5, c)));
+  CHECK(r.obs.dots_used == 49 - 1 - 7);
+  CHECK(r.wrong_order == 0);
+  CHECK(r.centre_rms_px <= 0.02);
+}
+
+TEST_CASE("stray blobs on and off the board are ignored", "[dots][stray]") {
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  const Rigid3d pose = view(t, 1.5, 0.4, -0.5, 2.0);
+  sim::ImageFormation f;
+  const sim::FlatPatch blob{0.006, 0.006, f.black, true};
+  const sim::FlatPatch big{0.009, 0.007, f.black, true};
+  const std::vector<sim::PlanarObject> extra{
+      on_target(pose, 3.5 * t.pitch_m, 2.5 * t.pitch_m, blob),    // between four dots
+      on_target(pose, -0.011, 4 * t.pitch_m, blob),               // on the margin, in line
+      on_target(pose, 7 * t.pitch_m + 0.01, 6 * t.pitch_m, big),  // beyond the board, in line
+      on_target(pose, 0.25, 0.1, big)};                           // elsewhere in the scene
+  const Result r = run(cam, test::kPaperWidth, test::kPaperHeight, t, pose, 6, f, extra);
+  CHECK(r.obs.dots_used == 49);
+  CHECK(r.wrong_order == 0);
+  CHECK(r.centre_rms_px <= 0.02);
+}
+
+TEST_CASE("a mirrored view is refused, not guessed", "[dots][mirror]") {
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  // Seen from behind (the pattern shows through, as a mirror image would): target z towards us.
+  const Rigid3d pose = view(t, 1.5, M_PI - 0.2, 0.0, 0.3);
+  const auto img = sim::render(cam, test::kPaperWidth, test::kPaperHeight, {{pose, t}}, {}, 3);
+  try {
+    detect_dot_target(img, cam, t);
+    FAIL("a mirrored view was accepted");
+  } catch (const NotVisibleError& e) {
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("mirrored"));
+  }
+}
+
+TEST_CASE("an occluded cue dot makes the orientation unknowable: refused", "[dots][cue]") {
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  const Rigid3d pose = view(t, 1.5, 0.2, 0.0, 0.0);
+  sim::ImageFormation f;
+  const sim::FlatPatch card{0.012, 0.012, f.white, false};
+  const auto img = sim::render(cam, test::kPaperWidth, test::kPaperHeight,
+                               {{pose, t}, on_target(pose, 2 * t.pitch_m, 0, card)}, f, 3);
+  try {
+    detect_dot_target(img, cam, t);
+    FAIL("a view with an incomplete cue was accepted");
+  } catch (const NotVisibleError& e) {
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("cue"));
+  }
+}
+
+TEST_CASE("no target in view: NotVisibleError naming the cause", "[dots][bad]") {
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  const auto empty = sim::render(cam, 640, 480, {}, {}, 1);
+  CHECK_THROWS_AS(detect_dot_target(empty, cam, t), NotVisibleError);
+  // A checkerboard is not a dot target either.
+  Rigid3d board = Rigid3d::Identity();
+  board.translation() = Eigen::Vector3d(-0.1, -0.06, 1.5);
+  const auto cb =
+      sim::render(cam, test::kPaperWidth, test::kPaperHeight, {{board, Checkerboard{}}}, {}, 1);
+  CHECK_THROWS_AS(detect_dot_target(cb, cam, t), NotVisibleError);
+  CHECK_THROWS_AS(detect_dot_target(vpImage<unsigned char>(), cam, t), InvalidArgument);
+}
+
+TEST_CASE("pose errors are consistent with the reported covariance", "[dots][covariance]") {
+  // Same pose, independent noise: the normalised errors eᵀΣ⁻¹e follow χ²(6) if Σ is right.
+  // Their mean over N renders is 6 ± √(12/N); the bound is ±4 standard errors of that mean.
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  const Rigid3d pose = view(t, 1.5, 0.5, 0.7, 0.9, 0.02, 0.01);
+  const int n = 30;
+  double sum = 0;
+  double rms_ref = 0, rms_p4p = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto img =
+        sim::render(cam, test::kPaperWidth, test::kPaperHeight, {{pose, t}}, {}, 1000 + i);
+    const auto obs = detect_dot_target(img, cam, t);
+    const Eigen::Matrix<double, 6, 1> e = pose_error(obs.cam_from_target, pose);
+    sum += e.dot(obs.pose_covariance.inverse() * e);
+    rms_ref +=
+        (obs.cam_from_target * t.reference_point_in_target - pose * t.reference_point_in_target)
+            .squaredNorm();
+    if (i < 12) {
+      DetectOptions p4p;
+      p4p.pose.method = PoseOptions::Method::kCornerP4P;
+      const auto o4 = detect_dot_target(img, cam, t, p4p);
+      CHECK(o4.dots_used == 4);
+      rms_p4p +=
+          (o4.cam_from_target * t.reference_point_in_target - pose * t.reference_point_in_target)
+              .squaredNorm();
+    }
+  }
+  const double mean = sum / n;
+  WARN("mean normalised pose error " << mean << " (chi2(6): 6); reference point rms: all dots "
+                                     << 1e6 * std::sqrt(rms_ref / n) << " um, four corners (P4P) "
+                                     << 1e6 * std::sqrt(rms_p4p / 12) << " um");
+  CHECK(mean > 6 - 4 * std::sqrt(12.0 / n));
+  CHECK(mean < 6 + 4 * std::sqrt(12.0 / n));
+  // The seed's four corner dots are worse than all 49 (RIG.md's pre-study: 2.1-2.3x).
+  CHECK(std::sqrt(rms_p4p / 12) > 1.3 * std::sqrt(rms_ref / n));
 }
