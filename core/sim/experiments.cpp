@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <visp3/core/vpXmlParserCamera.h>
 #include <visp3/io/vpImageIo.h>
 
 #include <algorithm>
@@ -16,10 +15,10 @@
 #include <thread>
 
 #include "core/common/error.hpp"
-#include "core/io/atomic_file.hpp"
-#include "core/io/json_file.hpp"
 #include "core/io/sequence.hpp"
 #include "core/sim/render.hpp"
+#include "core/vision/camera_model.hpp"
+#include "core/vision/target_file.hpp"
 
 namespace omni::sim {
 namespace {
@@ -91,34 +90,16 @@ void RunOptions::Check() const {
 }
 
 void write_camera_xml(const SimCamera& cam, const std::string& path) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + ".xml";
-  std::remove(tmp.c_str());
-  vpXmlParserCamera parser;
-  if (parser.save(cam.intrinsics, tmp, cam.name, cam.width_px, cam.height_px) !=
-      vpXmlParserCamera::SEQUENCE_OK) {
-    std::remove(tmp.c_str());
-    throw Error("cannot write camera file " + path);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error("cannot rename into " + path + ": " + ec.message());
+  vision::CameraModel model;
+  model.name = cam.name;
+  model.params = cam.intrinsics;
+  model.width = cam.width_px;
+  model.height = cam.height_px;
+  vision::save_camera_xml(path, model);
 }
 
 void write_target_file(const DotTarget& target, const std::string& path) {
-  nlohmann::json doc = io::make_document("omnimeter.target", 1);
-  nlohmann::json cues = nlohmann::json::array();
-  for (const auto& rc : target.cue_dots) cues.push_back({rc.first, rc.second});
-  const Eigen::Vector3d& q = target.reference_point_in_target;
-  doc.update({{"name", target.name},
-              {"rows", target.rows},
-              {"cols", target.cols},
-              {"pitch_m", target.pitch_m},
-              {"dot_diameter_m", target.dot_diameter_m},
-              {"cue_dot_diameter_m", target.cue_dot_diameter_m},
-              {"cue_dots", cues},
-              {"margin_m", target.margin_m},
-              {"reference_point_in_target_m", {q.x(), q.y(), q.z()}}});
-  io::write_file_atomic(path, doc.dump(2) + "\n");
+  vision::save_target(path, target);
 }
 
 RunSummary run_experiment(const Rig& rig, const RunOptions& options) {

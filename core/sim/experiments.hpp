@@ -39,11 +39,12 @@ struct RunSummary {
 /// Throws InvalidArgument for bad options, omni::Error if a file cannot be written.
 RunSummary run_experiment(const Rig& rig, const RunOptions& options);
 
-/// Writes camera `cam` as ViSP XML (camera name = cam.name) to `path`, atomically.
+/// Writes camera `cam` as ViSP XML (camera name = cam.name, 17 significant digits) to `path`,
+/// atomically (core/vision/camera_model.hpp).
 void write_camera_xml(const SimCamera& cam, const std::string& path);
 
-/// Writes the measuring target definition (format "omnimeter.target", version 1;
-/// docs/formats.md "target") to `path`, atomically.
+/// Writes the measuring target definition (format "omnimeter.target", version 1, written by
+/// core/vision/target_file.hpp) to `path`, atomically.
 void write_target_file(const DotTarget& target, const std::string& path);
 
 }  // namespace omni::sim

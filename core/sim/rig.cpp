@@ -10,6 +10,7 @@
 #include "core/io/atomic_file.hpp"
 #include "core/io/json_file.hpp"
 #include "core/io/sequence_pose.hpp"
+#include "core/vision/target_file.hpp"
 
 namespace omni::sim {
 namespace {
@@ -101,52 +102,17 @@ void encoder_from_json(const JsonFile& f, const json& node, const std::string& w
   if (n->resolution_rad < 0) f.fail(where + ".resolution_deg", "expected >= 0");
 }
 
-json target_to_json(const DotTarget& t) {
-  json cues = json::array();
-  for (const auto& rc : t.cue_dots) cues.push_back({rc.first, rc.second});
-  return json{{"name", t.name},
-              {"rows", t.rows},
-              {"cols", t.cols},
-              {"pitch_m", t.pitch_m},
-              {"dot_diameter_m", t.dot_diameter_m},
-              {"cue_dot_diameter_m", t.cue_dot_diameter_m},
-              {"cue_dots", cues},
-              {"margin_m", t.margin_m},
-              {"reference_point_in_target_m", vec_json(t.reference_point_in_target)}};
-}
-
-DotTarget target_from_json(const JsonFile& f, const json& node, const std::string& where) {
-  DotTarget t;
-  t.name = f.string(node, "name", where);
-  t.rows = f.integer(node, "rows", where);
-  t.cols = f.integer(node, "cols", where);
-  if (t.rows < 2) f.fail(where + ".rows", "expected at least 2");
-  if (t.cols < 2) f.fail(where + ".cols", "expected at least 2");
-  t.pitch_m = f.number(node, "pitch_m", where);
-  t.dot_diameter_m = f.number(node, "dot_diameter_m", where);
-  t.cue_dot_diameter_m = f.number(node, "cue_dot_diameter_m", where);
-  if (!(t.pitch_m > 0)) f.fail(where + ".pitch_m", "expected a positive pitch");
-  if (!(t.dot_diameter_m > 0 && t.dot_diameter_m < t.pitch_m)) {
-    f.fail(where + ".dot_diameter_m", "expected 0 < diameter < pitch");
-  }
-  if (!(t.cue_dot_diameter_m > 0 && t.cue_dot_diameter_m < t.pitch_m)) {
-    f.fail(where + ".cue_dot_diameter_m", "expected 0 < diameter < pitch");
-  }
-  t.cue_dots.clear();
-  const json& cues = f.at(node, "cue_dots", where);
-  if (!cues.is_array()) f.fail(where + ".cue_dots", "expected an array of [row, col]");
-  for (size_t k = 0; k < cues.size(); ++k) {
-    const json& rc = cues[k];
-    if (!rc.is_array() || rc.size() != 2 || !rc[0].is_number_integer() ||
-        !rc[1].is_number_integer() || rc[0].get<int>() < 0 || rc[0].get<int>() >= t.rows ||
-        rc[1].get<int>() < 0 || rc[1].get<int>() >= t.cols) {
-      f.fail(where + ".cue_dots[" + std::to_string(k) + "]", "expected [row, col] inside the grid");
-    }
-    t.cue_dots.emplace_back(rc[0].get<int>(), rc[1].get<int>());
-  }
-  t.margin_m = f.number(node, "margin_m", where);
-  t.reference_point_in_target = f.vec3(node, "reference_point_in_target_m", where);
-  return t;
+// The measuring target: {"file": path} names a target file (core/vision/target_file.hpp), relative
+// to the rig file's folder; if that file does not exist, DotTarget's defaults (the seed's target)
+// are used. Written back as the same {"file": ...} when the rig was read that way.
+DotTarget target_from_json(const JsonFile& f, const json& node, const std::string& rig_dir,
+                           std::string* file_name) {
+  *file_name = f.string(node, "file", "target");
+  std::filesystem::path p(*file_name);
+  if (p.is_relative()) p = std::filesystem::path(rig_dir) / p;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec)) return DotTarget{};
+  return vision::load_target(p.string());
 }
 
 json formation_to_json(const ImageFormation& i) {
@@ -247,8 +213,7 @@ json rig_to_json(const Rig& rig) {
                   {"square_m", rig.board.square_m},
                   {"margin_m", rig.board.margin_m},
                   {"cam_from_board", io::pose_to_json(rig.cam_from_board)}};
-  doc["target"] = target_to_json(rig.target);
-  if (!rig.target_file.empty()) doc["target"]["file"] = rig.target_file;
+  doc["target"] = {{"file", rig.target_file}};
   json statics = json::array();
   for (const StaticTarget& t : rig.static_targets) {
     statics.push_back({{"name", t.name}, {"ref_from_target", io::pose_to_json(t.ref_from_target)}});
@@ -301,8 +266,9 @@ Rig load_rig(const std::string& path) {
   rig.board.margin_m = f.number(board, "margin_m", "board");
   if (rig.board.margin_m < 0) f.fail("board.margin_m", "expected >= 0");
   rig.cam_from_board = io::pose_from_json(f, board, "cam_from_board", "board");
-  rig.target = target_from_json(f, f.at(root, "target"), "target");
-  if (f.has(root, "target.file")) rig.target_file = f.string(root, "target.file");
+  const std::string rig_dir = std::filesystem::path(path).parent_path().string();
+  rig.target =
+      target_from_json(f, f.at(root, "target"), rig_dir.empty() ? "." : rig_dir, &rig.target_file);
   const json& statics = f.at(root, "static_targets");
   if (!statics.is_array()) f.fail("static_targets", "expected an array");
   for (size_t k = 0; k < statics.size(); ++k) {

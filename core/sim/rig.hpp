@@ -71,8 +71,8 @@ struct Rig {
 
 /// Reads a rig file. FormatError naming the file and the field for anything missing, non-finite,
 /// or out of range (non-positive focal length, non-unit-able axis, zero image size...).
-/// The measuring target: `target.file` (relative to the rig file's folder, or to the share folder)
-/// is read when present, else DotTarget's defaults are used.
+/// The measuring target: the target file `target.file` (relative to the rig file's folder) when it
+/// exists, else DotTarget's defaults (the seed's 7×7 target).
 Rig load_rig(const std::string& path);
 
 /// Writes `rig` (atomically) so that load_rig(path) gives it back to full double precision.

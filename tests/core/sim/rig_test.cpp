@@ -171,9 +171,24 @@ TEST_CASE("bad rig fields are named", "[sim][rig]") {
   CHECK(load_error("lim", [](json& d) { d["stage"]["limits_deg"]["pan_max"] = -400; }).field() ==
         "stage.limits_deg");
   CHECK(load_error("seed", [](json& d) { d["seed"] = -3; }).field() == "seed");
-  CHECK(load_error("cue", [](json& d) {
-          d["target"]["cue_dots"][0] = {9, 9};
-        }).field() == "target.cue_dots[0]");
+  CHECK(load_error("target", [](json& d) { d["target"].erase("file"); }).field() == "target.file");
+}
+
+TEST_CASE("the measuring target comes from the target file, else the defaults", "[sim][rig]") {
+  const Rig rig = omni::sim::load_default_rig();
+  CHECK(rig.target_file == "../targets/paper-7x7.json");
+  CHECK(rig.target.name == "paper-7x7");
+  CHECK(rig.target.rows == 7);
+  CHECK(rig.target.pitch_m == 0.015);
+  CHECK(rig.target.cue_dot_diameter_m == 0.009);
+  nlohmann::json doc = omni::sim::rig_to_json(rig);
+  doc["target"]["file"] = "no-such-target.json";
+  const std::string path = temp_path("notarget");
+  omni::io::write_file_atomic(path, doc.dump());
+  const Rig fallback = omni::sim::load_rig(path);
+  CHECK(fallback.target.num_dots() == omni::DotTarget{}.num_dots());
+  CHECK(fallback.target.pitch_m == omni::DotTarget{}.pitch_m);
+  fs::remove(path);
 }
 
 TEST_CASE("default_share_dir follows OMNI_SHARE_DIR", "[sim][rig]") {
