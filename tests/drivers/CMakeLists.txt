@@ -1,0 +1,11 @@
+# Tests of drivers/ (docs/drivers.md): protocols byte for byte, the simulated stage on a manual
+# clock, transports, emulators, and each driver against its emulator over a pty and over TCP.
+omni_add_test(drivers_protocol_test
+  SOURCES ptu_protocol_test.cpp pelco_protocol_test.cpp
+  LINK omni::drivers_protocol)
+omni_add_test(drivers_sim_test
+  SOURCES sim_stage_test.cpp
+  LINK omni::drivers_sim)
+omni_add_test(drivers_emulator_test
+  SOURCES ptu_emulator_test.cpp pelco_emulator_test.cpp
+  LINK omni::emulators)
