@@ -28,17 +28,32 @@ bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
 
 CameraModel load_camera_xml(const std::string& path, const std::string& camera_name) {
   if (!file_exists(path)) throw FormatError(path, "", "cannot open camera file");
+  // ViSP's parser needs the camera's name: without one, take the file's first camera.
+  std::string name = camera_name;
+  if (name.empty()) {
+    const std::string text = io::read_file(path);
+    const size_t cam = text.find("<camera>");
+    const size_t a = cam == std::string::npos ? cam : text.find("<name>", cam);
+    const size_t b = a == std::string::npos ? a : text.find("</name>", a);
+    if (b == std::string::npos)
+      throw FormatError(path, "camera/name", "no named camera in the file");
+    name = text.substr(a + 6, b - a - 6);
+    const auto trim = name.find_first_not_of(" \t\r\n");
+    name = trim == std::string::npos
+               ? ""
+               : name.substr(trim, name.find_last_not_of(" \t\r\n") - trim + 1);
+  }
   CameraModel out;
   vpXmlParserCamera parser;
   int status = vpXmlParserCamera::SEQUENCE_ERROR;
   try {
-    status = parser.parse(out.params, path, camera_name,
-                          vpCameraParameters::perspectiveProjWithDistortion);
+    status =
+        parser.parse(out.params, path, name, vpCameraParameters::perspectiveProjWithDistortion);
   } catch (const vpException& e) {
     throw FormatError(path, "", std::string("not a ViSP camera XML file: ") + e.getMessage());
   }
   if (status != vpXmlParserCamera::SEQUENCE_OK)
-    throw FormatError(path, camera_name.empty() ? "camera" : "camera " + camera_name,
+    throw FormatError(path, "camera " + name,
                       "no camera with a perspective-with-distortion model found");
   out.name = parser.getCameraName();
   out.width = parser.getWidth();
