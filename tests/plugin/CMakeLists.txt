@@ -24,3 +24,15 @@ omni_add_test(ippdme_engine_test SOURCES ippdme/engine_test.cpp LINK omni::ippdm
 omni_add_test(ippdme_nist_replay_test SOURCES ippdme/nist_replay_test.cpp LINK omni::ippdme
               TIMEOUT 60)
 omni_add_test(ippdme_server_test SOURCES ippdme/server_test.cpp LINK omni::ippdme TIMEOUT 60)
+
+# docs/examples/host_example.c: the documented host, linked against the plugin as a host would.
+add_executable(host_example ${PROJECT_SOURCE_DIR}/docs/examples/host_example.c)
+target_link_libraries(host_example PRIVATE omnimeter_plugin)
+set_target_properties(host_example PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+target_compile_options(host_example PRIVATE -Wall -Wextra -Wpedantic)
+if(OMNI_WERROR)
+  target_compile_options(host_example PRIVATE -Werror)
+endif()
+add_test(NAME docs_host_example
+         COMMAND host_example ${PROJECT_SOURCE_DIR}/share/sessions/fake-demo.json)
+set_tests_properties(docs_host_example PROPERTIES TIMEOUT 30 PASS_REGULAR_EXPRESSION "at nominal")
