@@ -114,20 +114,20 @@ void copy_name(char (&dst)[32], const std::string& src) {
   std::strncpy(dst, src.c_str(), sizeof dst - 1);
 }
 
-void fill(const omni::MeasuredPoint& p, omnimeter_point* out) {
+void fill(const omni::FramedPoint& p, omnimeter_point* out) {
   const uint32_t size = out->struct_size;
   std::memset(out, 0, sizeof(omnimeter_point));
   out->struct_size = size;
   for (int i = 0; i < 3; ++i) out->xyz_mm[i] = p.p_in_frame[i] * 1e3;
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out->cov_mm2[3 * r + c] = p.cov_m2(r, c) * 1e6;
+    for (int c = 0; c < 3; ++c) out->cov_mm2[3 * r + c] = p.covariance_in_frame_m2(r, c) * 1e6;
   }
-  out->pan_deg = p.pan_rad * kRadToDeg;
-  out->tilt_deg = p.tilt_rad * kRadToDeg;
-  out->timestamp_s = p.timestamp_s;
-  out->reprojection_rms_px = p.reprojection_rms_px;
-  out->dots_used = p.dots_used;
-  out->frame_id = p.frame_id;
+  out->pan_deg = p.in_ref.pan_reading_rad * kRadToDeg;
+  out->tilt_deg = p.in_ref.tilt_reading_rad * kRadToDeg;
+  out->timestamp_s = p.in_ref.time_s;
+  out->reprojection_rms_px = p.in_ref.reprojection_rms_px;
+  out->dots_used = p.in_ref.dots_used;
+  out->frame_id = p.in_ref.frame_id;
   copy_name(out->frame_name, p.frame_name);
 }
 
@@ -179,7 +179,7 @@ OMNIMETER_API omnimeter_status omnimeter_track_start(
     omnimeter_session* s, void (*on_point)(const omnimeter_point*, void* user), void* user) {
   return call(s, "omnimeter_track_start", true, [&] {
     if (!on_point) throw omni::InvalidArgument("omnimeter_track_start: on_point is NULL");
-    s->session->track_start([on_point, user](const omni::MeasuredPoint& p) {
+    s->session->track_start([on_point, user](const omni::FramedPoint& p) {
       omnimeter_point c;
       c.struct_size = sizeof c;
       fill(p, &c);

@@ -352,7 +352,7 @@ void Engine::cmd_pt_meas(const Command& c, Lock& lock, Lines& data) {
   const std::vector<std::string> format = report_format_;
   user_enabled_ = false;
   lock.unlock();
-  MeasuredPoint p;
+  FramedPoint p;
   try {
     p = session_.measure_at(nominal_m);
   } catch (...) {
@@ -368,7 +368,7 @@ void Engine::cmd_pt_meas(const Command& c, Lock& lock, Lines& data) {
   after_move(lock);
   const Eigen::Matrix3d rot = csy_from_machine.linear();
   const Eigen::Vector3d x = csy_from_machine * (p.p_in_frame * 1e3);
-  const Eigen::Matrix3d cov = rot * (p.cov_m2 * 1e6) * rot.transpose();
+  const Eigen::Matrix3d cov = rot * (p.covariance_in_frame_m2 * 1e6) * rot.transpose();
   // IJK: as given, else the direction from the point towards the instrument (a camera sees the
   // target from its own side; the spec's "towards the last position").
   const Eigen::Vector3d ijk = m.ijk ? *m.ijk : (rot * (-p.p_in_frame)).normalized();
@@ -380,9 +380,9 @@ void Engine::cmd_pt_meas(const Command& c, Lock& lock, Lines& data) {
     if (n == "Z") item = prop("Z", {x.z()});
     if (n == "IJK") item = prop("IJK", {ijk.x(), ijk.y(), ijk.z()});
     if (n == "ER") item = prop("ER", {0.0});
-    if (n == "Q") item = prop("Q", {std::clamp(p.quality, 0.0, 100.0)});
-    if (n == "Tool.A") item = prop("Tool.A", {p.pan_rad * kRadToDeg});
-    if (n == "Tool.B") item = prop("Tool.B", {p.tilt_rad * kRadToDeg});
+    if (n == "Q") item = prop("Q", {p.quality()});
+    if (n == "Tool.A") item = prop("Tool.A", {p.in_ref.pan_reading_rad * kRadToDeg});
+    if (n == "Tool.B") item = prop("Tool.B", {p.in_ref.tilt_reading_rad * kRadToDeg});
     if (n == "OM.Cov" || n == "OM.Sigma") {
       if (!cov.allFinite() || cov.isZero(0)) throw WireFailure(kErrNoUncertainty, c.name);
     }

@@ -47,16 +47,15 @@ MeasuredPoint FakeInstrument::measure_locked() {
   }
   std::normal_distribution<double> noise(0.0, config_.sigma_m);
   MeasuredPoint p;
-  p.p_in_frame = config_.target_in_ref_m + Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_));
-  p.cov_m2 = Eigen::Matrix3d::Identity() * config_.sigma_m * config_.sigma_m;
-  p.pan_rad = pan_rad_;
-  p.tilt_rad = tilt_rad_;
-  p.timestamp_s = now_unix_s();
+  p.p_in_ref = config_.target_in_ref_m + Eigen::Vector3d(noise(rng_), noise(rng_), noise(rng_));
+  p.covariance_m2 = Eigen::Matrix3d::Identity() * config_.sigma_m * config_.sigma_m;
+  p.covariance_pose_m2 = p.covariance_m2;
+  p.pan_reading_rad = pan_rad_;
+  p.tilt_reading_rad = tilt_rad_;
+  p.time_s = now_unix_s();
   p.reprojection_rms_px = 0.05;
   p.dots_used = 49;
   p.frame_id = next_frame_id_++;
-  p.frame_name = "ref";
-  p.quality = 0;
   return p;
 }
 

@@ -14,8 +14,8 @@
 #include <functional>
 #include <string>
 
+#include "core/measure/measured_point.hpp"
 #include "plugin/session/errors.hpp"
-#include "plugin/session/measured_point.hpp"
 
 namespace omni {
 

@@ -1,36 +1,25 @@
-// The measured-point record the session API returns (ARCHITECTURE.md "The measure-point API").
+// A measured point as the session reports it: the project's one measured-point record
+// (core/measure/measured_point.hpp, in the reference frame R) plus the same point expressed in the
+// session's output frame (ref or a user frame; session_config.hpp).
 //
-// PROVISIONAL: core/measure (issue 4) is to own the project's one measured-point type. Until it
-// lands this minimal record stands in; when core/measure defines its MeasuredPoint, this header
-// becomes an alias of it and the faces (C ABI, I++ server) keep their field mapping.
-//
-// Units are SI inside the library: metres, square metres, radians. The faces convert to mm and
-// degrees at their edge.
+// Units are SI: metres, square metres, radians, seconds. The faces convert to mm and degrees.
 #pragma once
 
 #include <Eigen/Core>
-#include <cstdint>
 #include <string>
+
+#include "core/measure/measured_point.hpp"
 
 namespace omni {
 
-struct MeasuredPoint {
-  /// The target's reference point in the output frame named by `frame_name` [m].
-  Eigen::Vector3d p_in_frame = Eigen::Vector3d::Zero();
-  /// 3×3 covariance of p_in_frame [m²] (MATH.md "Measured point and its uncertainty").
-  Eigen::Matrix3d cov_m2 = Eigen::Matrix3d::Zero();
-  /// Encoder angles at exposure time (readings, after the encoder model) [rad].
-  double pan_rad = 0;
-  double tilt_rad = 0;
-  /// Exposure time, seconds since the Unix epoch.
-  double timestamp_s = 0;
-  double reprojection_rms_px = 0;
-  int dots_used = 0;
-  std::int64_t frame_id = -1;
-  /// "ref" (the reference frame R = C(0,0)) or the name of a user frame.
+struct FramedPoint {
+  MeasuredPoint in_ref;  ///< the measurement as core/measure made it (R)
+  Eigen::Vector3d p_in_frame = Eigen::Vector3d::Zero();              ///< [m]
+  Eigen::Matrix3d covariance_in_frame_m2 = Eigen::Matrix3d::Zero();  ///< R·Σ·Rᵀ [m²]
   std::string frame_name = "ref";
-  /// I++ quality: 0 good ... 100 bad.
-  double quality = 0;
+
+  /// I++ quality Q (0 good ... 100 bad): 0 for a successful measurement.
+  double quality() const { return in_ref.ok() ? 0.0 : 100.0; }
 };
 
 }  // namespace omni

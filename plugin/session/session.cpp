@@ -42,15 +42,17 @@ Session::~Session() {
   }
 }
 
-MeasuredPoint Session::to_frame(MeasuredPoint p) const {
+FramedPoint Session::to_frame(const MeasuredPoint& p) const {
   const Eigen::Matrix3d r = config_.frame_from_ref.linear();
-  p.p_in_frame = config_.frame_from_ref * p.p_in_frame;
-  p.cov_m2 = r * p.cov_m2 * r.transpose();
-  p.frame_name = config_.frame_name;
-  return p;
+  FramedPoint f;
+  f.in_ref = p;
+  f.p_in_frame = config_.frame_from_ref * p.p_in_ref;
+  f.covariance_in_frame_m2 = r * p.covariance_m2 * r.transpose();
+  f.frame_name = config_.frame_name;
+  return f;
 }
 
-MeasuredPoint Session::measure_point() {
+FramedPoint Session::measure_point() {
   std::lock_guard<std::mutex> lock(mutex_);
   return to_frame(instrument_->measure_point());
 }
@@ -61,7 +63,7 @@ void Session::aim(const Eigen::Vector3d& p_in_frame) {
   instrument_->aim(config_.frame_from_ref.inverse() * p_in_frame);
 }
 
-MeasuredPoint Session::measure_at(const Eigen::Vector3d& nominal_in_frame) {
+FramedPoint Session::measure_at(const Eigen::Vector3d& nominal_in_frame) {
   if (!nominal_in_frame.allFinite()) {
     throw InvalidArgument("measure_at: the nominal point is not finite");
   }
@@ -84,7 +86,7 @@ InstrumentStatus Session::status() const {
   return instrument_->status();
 }
 
-void Session::track_start(Instrument::PointCallback on_point) {
+void Session::track_start(FramedCallback on_point) {
   if (!on_point) throw InvalidArgument("track_start: no callback given");
   std::lock_guard<std::mutex> lock(mutex_);
   instrument_->track_start(

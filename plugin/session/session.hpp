@@ -13,6 +13,7 @@
 #include <string>
 
 #include "plugin/session/instrument.hpp"
+#include "plugin/session/measured_point.hpp"
 #include "plugin/session/session_config.hpp"
 
 namespace omni {
@@ -27,22 +28,24 @@ class Session {
   const SessionConfig& config() const { return config_; }
   const std::string& frame_name() const { return config_.frame_name; }
 
-  MeasuredPoint measure_point();
+  using FramedCallback = std::function<void(const FramedPoint&)>;
+
+  FramedPoint measure_point();
   /// Aims at a point given in the output frame [m].
   void aim(const Eigen::Vector3d& p_in_frame);
-  MeasuredPoint measure_at(const Eigen::Vector3d& nominal_in_frame);
+  FramedPoint measure_at(const Eigen::Vector3d& nominal_in_frame);
   /// Current aim point in the output frame [m].
   Eigen::Vector3d aim_point() const;
   void home();
   InstrumentStatus status() const;
-  void track_start(Instrument::PointCallback on_point);
+  void track_start(FramedCallback on_point);
   void track_stop();
 
   /// The instrument itself, for tests (e.g. a FakeInstrument's truth). Not locked.
   Instrument& instrument() { return *instrument_; }
 
  private:
-  MeasuredPoint to_frame(MeasuredPoint p_ref) const;
+  FramedPoint to_frame(const MeasuredPoint& p_ref) const;
 
   SessionConfig config_;
   std::unique_ptr<Instrument> instrument_;

@@ -107,10 +107,14 @@ TEST_CASE("session: a user frame maps points, covariances and aims") {
   auto& fake = dynamic_cast<omni::FakeInstrument&>(s->instrument());
   const Eigen::Vector3d truth_part = s->config().frame_from_ref * fake.truth_in_ref();
   CHECK(truth_part.isApprox(Eigen::Vector3d(0.06, 0.12, 2.03)));
-  const omni::MeasuredPoint p = s->measure_point();
+  const omni::FramedPoint p = s->measure_point();
   CHECK(p.frame_name == "part");
   const Eigen::Vector3d e = p.p_in_frame - truth_part;
-  CHECK(e.dot(p.cov_m2.inverse() * e) < 16.27);  // chi2(3), 99.9 %
+  CHECK(e.dot(p.covariance_in_frame_m2.inverse() * e) < 16.27);  // chi2(3), 99.9 %
+  // The record in R is kept alongside, with the covariance rotated into the frame.
+  CHECK((s->config().frame_from_ref * p.in_ref.p_in_ref).isApprox(p.p_in_frame));
+  const Eigen::Matrix3d r = s->config().frame_from_ref.linear();
+  CHECK((r * p.in_ref.covariance_m2 * r.transpose()).isApprox(p.covariance_in_frame_m2));
   s->aim(truth_part);
   CHECK(s->aim_point().isApprox(truth_part));
   CHECK(fake.aim_point().isApprox(fake.truth_in_ref()));
