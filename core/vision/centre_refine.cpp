@@ -51,11 +51,14 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
   const double s_win = opt.inner_scale + mm;
   const int W = static_cast<int>(image.getWidth());
   const int H = static_cast<int>(image.getHeight());
+  // The dot and its blurred edge must lie inside the image; the weighting window and the
+  // background ring are clipped to it (what is cut is background, weight ≈ 0).
   const double reach_v = s_ring1 * std::sqrt(4.0 * e.A / (e.A * e.C - e.B * e.B)) + 1;
-  const double reach_u = s_ring1 * std::sqrt(4.0 * e.C / (e.A * e.C - e.B * e.B)) + 1;
+  const double win_v = (1.0 + mm) * std::sqrt(4.0 * e.A / (e.A * e.C - e.B * e.B)) + 1;
+  const double win_u = (1.0 + mm) * std::sqrt(4.0 * e.C / (e.A * e.C - e.B * e.B)) + 1;
   auto inside_image = [&](const Eigen::Vector2d& p) {
-    return p.x() - reach_u >= 0 && p.y() - reach_v >= 0 && p.x() + reach_u <= W - 1 &&
-           p.y() + reach_v <= H - 1;
+    return p.x() - win_u >= 0 && p.y() - win_v >= 0 && p.x() + win_u <= W - 1 &&
+           p.y() + win_v <= H - 1;
   };
   if (!inside_image(c)) return out;
 
@@ -69,8 +72,8 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
   ring.reserve(1024);
   double dark_sum = 0, dark_n = 0;
   {
-    const int v0 = static_cast<int>(std::ceil(c.y() - reach_v));
-    const int v1 = static_cast<int>(std::floor(c.y() + reach_v));
+    const int v0 = std::max(0, static_cast<int>(std::ceil(c.y() - reach_v)));
+    const int v1 = std::min(H - 1, static_cast<int>(std::floor(c.y() + reach_v)));
     for (int v = v0; v <= v1; ++v) {
       const double dy = v - c.y();
       double x0, x1;
@@ -127,8 +130,8 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
       if (!inside_image(c)) return out;
       double sw = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
       const double reach_w_v = s_win * std::sqrt(4.0 * e.A / (e.A * e.C - e.B * e.B)) + 1;
-      const int w0 = static_cast<int>(std::ceil(c.y() - reach_w_v));
-      const int w1 = static_cast<int>(std::floor(c.y() + reach_w_v));
+      const int w0 = std::max(0, static_cast<int>(std::ceil(c.y() - reach_w_v)));
+      const int w1 = std::min(H - 1, static_cast<int>(std::floor(c.y() + reach_w_v)));
       for (int v = w0; v <= w1; ++v) {
         const double dy = v - c.y();
         double x0, x1;
