@@ -40,13 +40,18 @@ LockMonitor::LockMonitor(const StageLimits& limits, LockOptions options)
   options_.Check();
 }
 
-void LockMonitor::set_last_known(double pan_rad, double tilt_rad) {
-  if (!std::isfinite(pan_rad) || !std::isfinite(tilt_rad)) {
-    throw InvalidArgument("LockMonitor::set_last_known: non-finite angles");
+void LockMonitor::set_last_known(double time_s, double pan_rad, double tilt_rad,
+                                 double pan_rate_rad_s, double tilt_rate_rad_s) {
+  if (!std::isfinite(time_s) || !std::isfinite(pan_rad) || !std::isfinite(tilt_rad) ||
+      !std::isfinite(pan_rate_rad_s) || !std::isfinite(tilt_rate_rad_s)) {
+    throw InvalidArgument("LockMonitor::set_last_known: non-finite time, angles or rates");
   }
   have_last_known_ = true;
+  last_time_s_ = time_s;
   last_pan_ = pan_rad;
   last_tilt_ = tilt_rad;
+  last_pan_rate_ = pan_rate_rad_s;
+  last_tilt_rate_ = tilt_rate_rad_s;
 }
 
 void LockMonitor::go(LockState to, double time_s) {
@@ -100,6 +105,9 @@ LockState LockMonitor::update(double time_s, bool visible, double pan_rad, doubl
         const double pan0 = have_last_known_ ? last_pan_ : pan_rad;
         const double tilt0 = have_last_known_ ? last_tilt_ : tilt_rad;
         spiral_.emplace(pan0, tilt0, limits_, options_.spiral);
+        if (have_last_known_) {
+          spiral_->set_drift(last_pan_rate_, last_tilt_rate_, std::max(0.0, time_s - last_time_s_));
+        }
         spiral_start_s_ = time_s;
         go(LockState::kSearching, time_s);
       }

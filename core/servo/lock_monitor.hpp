@@ -52,9 +52,11 @@ class LockMonitor {
   LockState update(double time_s, bool visible, double pan_rad, double tilt_rad,
                    double pan_rate_rad_s, double tilt_rate_rad_s);
 
-  /// The direction the target was last seen in (the loop passes the readings that would centre it,
-  /// or simply the readings at the last valid exposure).
-  void set_last_known(double pan_rad, double tilt_rad);
+  /// The direction the target was last seen in at stage time `time_s` (the loop passes the
+  /// readings at the last valid exposure) and its angular rate then [rad/s] (the stage's rates
+  /// while it followed the target; 0 when unknown). The search centre drifts with that rate.
+  void set_last_known(double time_s, double pan_rad, double tilt_rad, double pan_rate_rad_s = 0,
+                      double tilt_rate_rad_s = 0);
 
   LockState state() const { return state_; }
   /// Where to point now while Searching (nullopt in other states).
@@ -82,7 +84,7 @@ class LockMonitor {
   bool in_loss_ = false;  ///< a Stopping happened since the last lock
   bool ever_locked_ = false;
   bool have_last_known_ = false;
-  double last_pan_ = 0, last_tilt_ = 0;
+  double last_time_s_ = 0, last_pan_ = 0, last_tilt_ = 0, last_pan_rate_ = 0, last_tilt_rate_ = 0;
   std::optional<SearchSpiral> spiral_;
   double spiral_start_s_ = 0;
   int reacquisitions_ = 0, lost_frames_ = 0;

@@ -9,18 +9,22 @@ namespace omni::servo {
 
 namespace {
 constexpr double kTwoPi = 6.283185307179586;
-
-// Arc length of r = b·θ from 0 to θ.
-double arc_length(double b, double theta) {
-  return 0.5 * b * (theta * std::sqrt(1.0 + theta * theta) + std::asinh(theta));
-}
 }  // namespace
 
 void SearchSpiralOptions::Check() const {
-  if (!(pitch_rad > 0.0) || !(max_radius_rad > 0.0) || !(speed_rad_s > 0.0) ||
-      !std::isfinite(pitch_rad + max_radius_rad + speed_rad_s)) {
+  if (!(pitch_rad > 0.0) || !(max_radius_rad > 0.0) || !(speed_rad_s > 0.0) || !(aspect > 0.0) ||
+      !(max_accel_rad_s2 >= 0.0) ||
+      !std::isfinite(pitch_rad + max_radius_rad + speed_rad_s + aspect + max_accel_rad_s2)) {
     throw InvalidArgument(
-        "SearchSpiralOptions: pitch, max_radius and speed must be finite and > 0");
+        "SearchSpiralOptions: pitch, aspect, max_radius and speed must be finite and > 0, "
+        "max_accel >= 0");
+  }
+  if (passes < 1) throw InvalidArgument("SearchSpiralOptions.passes must be >= 1");
+  if (!(drift_horizon_s >= 0.0) || !std::isfinite(drift_horizon_s)) {
+    throw InvalidArgument("SearchSpiralOptions.drift_horizon_s must be finite and >= 0");
+  }
+  if (max_radius_rad / pitch_rad > 200.0) {
+    throw InvalidArgument("SearchSpiralOptions: more than 200 turns (max_radius / pitch)");
   }
 }
 
@@ -31,32 +35,91 @@ SearchSpiral::SearchSpiral(double pan0_rad, double tilt0_rad, const StageLimits&
   if (!std::isfinite(pan0_rad) || !std::isfinite(tilt0_rad)) {
     throw InvalidArgument("SearchSpiral: non-finite centre");
   }
+  stretch_ = options_.aspect / std::max(std::cos(tilt0_), 0.2);
+  // Tabulate θ(t) by midpoint integration of dθ/dt.
+  const double b = options_.pitch_rad / kTwoPi;
+  const double theta_max = options_.max_radius_rad / b;
+  theta_.push_back(0.0);
+  while (theta_.back() < theta_max) {
+    const double th = theta_.back();
+    const double mid = th + 0.5 * dt_s_ * theta_rate(th);
+    theta_.push_back(th + dt_s_ * theta_rate(mid));
+  }
+  // The spiral ends inside the last interval, where θ crosses θ_max.
+  const std::size_t n = theta_.size();
+  const double w = (theta_max - theta_[n - 2]) / (theta_[n - 1] - theta_[n - 2]);
+  duration_s_ = dt_s_ * (static_cast<double>(n - 2) + w);
+  theta_max_ = theta_max;
 }
 
-double SearchSpiral::theta_at_arc(double s) const {
+Eigen::Vector2d SearchSpiral::d_offset(double theta) const {
   const double b = options_.pitch_rad / kTwoPi;
-  double theta = std::sqrt(2.0 * s / b);  // large-θ approximation as the start
-  for (int i = 0; i < 30; ++i) {
-    const double f = arc_length(b, theta) - s;
-    const double df = b * std::sqrt(1.0 + theta * theta);
-    const double step = f / df;
-    theta = std::max(0.0, theta - step);
-    if (std::abs(step) < 1e-12) break;
+  return {stretch_ * b * (std::cos(theta) - theta * std::sin(theta)),
+          b * (std::sin(theta) + theta * std::cos(theta))};
+}
+
+double SearchSpiral::theta_rate(double theta) const {
+  const double b = options_.pitch_rad / kTwoPi;
+  double v = options_.speed_rad_s;
+  if (options_.max_accel_rad_s2 > 0.0) {
+    // Radius of curvature ≈ r·min(stretch, 1); a floor keeps the start from stalling.
+    const double rho = std::max(b * theta * std::min(stretch_, 1.0), 0.01 * options_.pitch_rad);
+    v = std::min(v, std::sqrt(options_.max_accel_rad_s2 * rho));
   }
-  return theta;
+  return v / d_offset(theta).norm();
 }
 
 SpiralPoint SearchSpiral::point_at_theta(double theta) const {
   const double b = options_.pitch_rad / kTwoPi;
   const double r = b * theta;
-  const double stretch = 1.0 / std::max(std::cos(tilt0_), 0.2);
   SpiralPoint p;
-  p.pan_rad = pan0_ + stretch * r * std::cos(theta);
+  p.pan_rad = pan0_ + stretch_ * r * std::cos(theta);
   p.tilt_rad = tilt0_ + r * std::sin(theta);
-  // d/dθ of the offsets, times dθ/dt = v / (b·√(1+θ²)).
-  const double dtheta_dt = options_.speed_rad_s / (b * std::sqrt(1.0 + theta * theta));
-  p.pan_rate_rad_s = stretch * b * (std::cos(theta) - theta * std::sin(theta)) * dtheta_dt;
-  p.tilt_rate_rad_s = b * (std::sin(theta) + theta * std::cos(theta)) * dtheta_dt;
+  const Eigen::Vector2d rate = d_offset(theta) * theta_rate(theta);
+  p.pan_rate_rad_s = rate.x();
+  p.tilt_rate_rad_s = rate.y();
+  return p;
+}
+
+void SearchSpiral::set_drift(double pan_rate_rad_s, double tilt_rate_rad_s, double since_s) {
+  if (!std::isfinite(pan_rate_rad_s) || !std::isfinite(tilt_rate_rad_s) ||
+      !std::isfinite(since_s) || since_s < 0.0) {
+    throw InvalidArgument("SearchSpiral::set_drift: non-finite rates or negative time");
+  }
+  drift_pan_ = pan_rate_rad_s;
+  drift_tilt_ = tilt_rate_rad_s;
+  drift_since_s_ = since_s;
+}
+
+SpiralPoint SearchSpiral::at(double elapsed_s) const {
+  const double e = std::max(elapsed_s, 0.0);
+  SpiralPoint p;
+  const int pass = static_cast<int>(e / duration_s_);
+  if (pass >= options_.passes) {
+    p = point_at_theta(options_.passes % 2 == 1 ? theta_max_ : 0.0);
+    p.pan_rate_rad_s = p.tilt_rate_rad_s = 0.0;
+    p.finished = true;
+  } else {
+    // Odd passes run the path backwards.
+    const double local = e - pass * duration_s_;
+    const double tau = pass % 2 == 0 ? local : duration_s_ - local;
+    const double x = tau / dt_s_;
+    const std::size_t i = std::min(static_cast<std::size_t>(x), theta_.size() - 2);
+    const double w = std::min(1.0, x - static_cast<double>(i));
+    p = point_at_theta(std::min(theta_max_, (1.0 - w) * theta_[i] + w * theta_[i + 1]));
+    if (pass % 2 == 1) {
+      p.pan_rate_rad_s = -p.pan_rate_rad_s;
+      p.tilt_rate_rad_s = -p.tilt_rate_rad_s;
+    }
+  }
+  // The drifting centre.
+  const double drift_t = std::min(drift_since_s_ + e, options_.drift_horizon_s);
+  p.pan_rad += drift_pan_ * drift_t;
+  p.tilt_rad += drift_tilt_ * drift_t;
+  if (drift_since_s_ + e < options_.drift_horizon_s && !p.finished) {
+    p.pan_rate_rad_s += drift_pan_;
+    p.tilt_rate_rad_s += drift_tilt_;
+  }
   const double pan_c = std::clamp(p.pan_rad, limits_.pan_min, limits_.pan_max);
   const double tilt_c = std::clamp(p.tilt_rad, limits_.tilt_min, limits_.tilt_max);
   if (pan_c != p.pan_rad) p.pan_rate_rad_s = 0.0;
@@ -64,25 +127,6 @@ SpiralPoint SearchSpiral::point_at_theta(double theta) const {
   p.pan_rad = pan_c;
   p.tilt_rad = tilt_c;
   return p;
-}
-
-double SearchSpiral::duration_s() const {
-  const double b = options_.pitch_rad / kTwoPi;
-  return arc_length(b, options_.max_radius_rad / b) / options_.speed_rad_s;
-}
-
-SpiralPoint SearchSpiral::at(double elapsed_s) const {
-  const double b = options_.pitch_rad / kTwoPi;
-  const double theta_max = options_.max_radius_rad / b;
-  if (!(elapsed_s > 0.0)) return point_at_theta(0.0);
-  const double theta = theta_at_arc(elapsed_s * options_.speed_rad_s);
-  if (theta >= theta_max) {
-    SpiralPoint p = point_at_theta(theta_max);
-    p.pan_rate_rad_s = p.tilt_rate_rad_s = 0.0;
-    p.finished = true;
-    return p;
-  }
-  return point_at_theta(theta);
 }
 
 }  // namespace omni::servo

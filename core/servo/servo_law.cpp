@@ -16,10 +16,16 @@ void require(bool ok, const std::string& field, double value) {
   }
 }
 
-// Largest rate toward a limit that stops at it within `horizon_s` (0 at or beyond the limit).
-double cut_toward_limit(double rate, double angle, double lo, double hi, double horizon_s) {
-  if (rate > 0.0) return std::min(rate, std::max(0.0, (hi - angle) / horizon_s));
-  if (rate < 0.0) return std::max(rate, std::min(0.0, (lo - angle) / horizon_s));
+// Largest speed toward a limit `d` away from which the stage still stops in time.
+double allowed_speed(double d, const ServoOptions& o) {
+  if (!(d > 0.0)) return 0.0;
+  return std::min(d / o.limit_horizon_s, std::sqrt(2.0 * o.brake_accel_rad_s2 * d));
+}
+
+// The rate cut for the limits [lo, hi] shrunk by the margin (0 at or beyond them).
+double cut_toward_limit(double rate, double angle, double lo, double hi, const ServoOptions& o) {
+  if (rate > 0.0) return std::min(rate, allowed_speed(hi - o.limit_margin_rad - angle, o));
+  if (rate < 0.0) return std::max(rate, -allowed_speed(angle - (lo + o.limit_margin_rad), o));
   return rate;
 }
 }  // namespace
@@ -34,6 +40,10 @@ void ServoOptions::Check() const {
           max_tilt_rate_rad_s);
   require(std::isfinite(limit_horizon_s) && limit_horizon_s > 0.0, "limit_horizon_s",
           limit_horizon_s);
+  require(std::isfinite(limit_margin_rad) && limit_margin_rad >= 0.0, "limit_margin_rad",
+          limit_margin_rad);
+  require(std::isfinite(brake_accel_rad_s2) && brake_accel_rad_s2 > 0.0, "brake_accel_rad_s2",
+          brake_accel_rad_s2);
 }
 
 Eigen::Matrix2d image_joint_jacobian(const TwoAxisModel& model, const PixelIntrinsics& k,
@@ -66,10 +76,10 @@ JointRates limit_rates(JointRates rates, double pan_rad, double tilt_rad, const 
   const double scale = std::max({1.0, std::abs(rates.pan_rad_s) / options.max_pan_rate_rad_s,
                                  std::abs(rates.tilt_rad_s) / options.max_tilt_rate_rad_s});
   JointRates out{rates.pan_rad_s / scale, rates.tilt_rad_s / scale, rates.saturated || scale > 1.0};
-  const double pan = cut_toward_limit(out.pan_rad_s, pan_rad, limits.pan_min, limits.pan_max,
-                                      options.limit_horizon_s);
-  const double tilt = cut_toward_limit(out.tilt_rad_s, tilt_rad, limits.tilt_min, limits.tilt_max,
-                                       options.limit_horizon_s);
+  const double pan =
+      cut_toward_limit(out.pan_rad_s, pan_rad, limits.pan_min, limits.pan_max, options);
+  const double tilt =
+      cut_toward_limit(out.tilt_rad_s, tilt_rad, limits.tilt_min, limits.tilt_max, options);
   out.saturated = out.saturated || pan != out.pan_rad_s || tilt != out.tilt_rad_s;
   out.pan_rad_s = pan;
   out.tilt_rad_s = tilt;

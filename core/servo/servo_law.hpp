@@ -13,8 +13,9 @@
 //
 // (the second term is the feed-forward that lets the loop keep up with a moving target with no
 // steady-state lag). Then the rates are limited: scaled together so that neither exceeds its
-// maximum (the direction of the correction is kept), and cut so that the stage cannot cross a
-// limit within `limit_horizon` (it brakes to a stop at the limit, never beyond).
+// maximum (the direction of the correction is kept), and, for the distance d left to a limit
+// (less a margin for the reading noise), cut to min(d / limit_horizon, √(2·a_brake·d)) so that the
+// stage can always brake to a stop before the limit, never beyond it.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,6 +31,8 @@ struct ServoOptions {
   double max_pan_rate_rad_s = 1.0;   ///< |α̇| limit [rad/s]
   double max_tilt_rate_rad_s = 1.0;  ///< |β̇| limit [rad/s]
   double limit_horizon_s = 0.1;      ///< look-ahead for the position limits [s]
+  double limit_margin_rad = 2e-4;    ///< stay this far inside the limits (reading noise) [rad]
+  double brake_accel_rad_s2 = 2.0;   ///< the stage deceleration assumed for braking at a limit
   bool feed_forward = true;          ///< use the target velocity estimate
   /// Throws InvalidArgument naming the bad field.
   void Check() const;

@@ -2,3 +2,8 @@
 omni_add_test(servo_test
   SOURCES servo_law_test.cpp angle_history_test.cpp velocity_filter_test.cpp lock_monitor_test.cpp
   LINK omni::servo)
+if(TARGET omni_tracking)
+  omni_add_test(tracking_loop_test
+    SOURCES tracking_loop_test.cpp
+    LINK omni::tracking)
+endif()

@@ -14,6 +14,9 @@ TEST_CASE("the spiral starts at the centre, grows by one pitch per turn, moves a
   opt.pitch_rad = 0.17;
   opt.max_radius_rad = 0.6;
   opt.speed_rad_s = 0.5;
+  opt.aspect = 1.0;
+  opt.max_accel_rad_s2 = 0.0;  // constant speed along the path
+  opt.passes = 1;
   const SearchSpiral s(0.3, 0.0, StageLimits{}, opt);
   const SpiralPoint p0 = s.at(0.0);
   CHECK(p0.pan_rad == Approx(0.3));
@@ -24,7 +27,8 @@ TEST_CASE("the spiral starts at the centre, grows by one pitch per turn, moves a
   for (double t = dt; t < s.duration_s(); t += dt) {
     const SpiralPoint p = s.at(t);
     const double step = std::hypot(p.pan_rad - prev_pan, p.tilt_rad - prev_tilt);
-    CHECK(step == Approx(opt.speed_rad_s * dt).epsilon(0.02));
+    // (The first few ms turn fastest: the tabulated θ(t) is linear between 2 ms samples.)
+    if (t > 0.02) CHECK(step == Approx(opt.speed_rad_s * dt).epsilon(0.02));
     // The feed-forward rates are the path's derivative.
     CHECK(std::hypot(p.pan_rate_rad_s, p.tilt_rate_rad_s) == Approx(opt.speed_rad_s).epsilon(0.01));
     const double r = std::hypot(p.pan_rad - 0.3, p.tilt_rad);
@@ -40,8 +44,58 @@ TEST_CASE("the spiral starts at the centre, grows by one pitch per turn, moves a
   const double b = opt.pitch_rad / (2 * M_PI), th = 2 * M_PI;
   const double arc = 0.5 * b * (th * std::sqrt(1 + th * th) + std::asinh(th));
   const SpiralPoint turn = s.at(arc / opt.speed_rad_s);
-  CHECK(turn.pan_rad - 0.3 == Approx(opt.pitch_rad).epsilon(1e-6));
-  CHECK(turn.tilt_rad == Approx(0.0).margin(1e-6));
+  CHECK(turn.pan_rad - 0.3 == Approx(opt.pitch_rad).epsilon(1e-4));
+  CHECK(turn.tilt_rad == Approx(0.0).margin(1e-4));
+}
+
+TEST_CASE("the stretched spiral slows near the centre to what the stage can follow",
+          "[servo][search]") {
+  SearchSpiralOptions opt;
+  opt.aspect = 1.33;
+  opt.max_accel_rad_s2 = 3.0;
+  opt.speed_rad_s = 0.8;
+  const SearchSpiral s(0.0, 0.0, StageLimits{}, opt);
+  // Centripetal acceleration |v|²/ρ of the commanded path stays near the limit, i.e. the rate
+  // vector turns no faster than a/|v|: check with finite differences of the feed-forward rates.
+  const double dt = 0.01;
+  double worst_accel = 0.0;
+  for (double t = dt; t < s.duration_s() - dt; t += dt) {
+    const SpiralPoint a = s.at(t), b = s.at(t + dt);
+    worst_accel = std::max(worst_accel, std::hypot(b.pan_rate_rad_s - a.pan_rate_rad_s,
+                                                   b.tilt_rate_rad_s - a.tilt_rate_rad_s) /
+                                            dt);
+    // Pan reaches farther than tilt by the aspect ratio.
+    CHECK(std::hypot(a.pan_rad / opt.aspect, a.tilt_rad) <= opt.max_radius_rad + 1e-6);
+  }
+  // The curvature estimate uses min(stretch, 1)·r, so the true peak may exceed a by the aspect.
+  CHECK(worst_accel <= opt.max_accel_rad_s2 * opt.aspect * 1.2);
+  CHECK(worst_accel >= 0.5 * opt.max_accel_rad_s2);
+}
+
+TEST_CASE("passes alternate outwards and inwards; the centre drifts for the horizon",
+          "[servo][search]") {
+  SearchSpiralOptions opt;
+  opt.passes = 3;
+  opt.drift_horizon_s = 1.0;
+  SearchSpiral s(0.0, 0.0, StageLimits{}, opt);
+  const double d = s.duration_s();
+  CHECK(s.total_duration_s() == Approx(3 * d));
+  // Pass 2 runs pass 1 backwards: the same point at mirrored times, rates reversed.
+  const SpiralPoint out = s.at(0.3 * d), back = s.at(2 * d - 0.3 * d);
+  CHECK(out.pan_rad == Approx(back.pan_rad).margin(1e-9));
+  CHECK(out.tilt_rad == Approx(back.tilt_rad).margin(1e-9));
+  CHECK(out.pan_rate_rad_s == Approx(-back.pan_rate_rad_s).margin(1e-9));
+  CHECK(std::hypot(s.at(2 * d).pan_rad, s.at(2 * d).tilt_rad) < 1e-6);  // back at the centre
+  CHECK_FALSE(s.at(3 * d - 0.01).finished);
+  CHECK(s.at(3 * d + 0.01).finished);
+
+  // Drift: the last sighting 0.2 s before the search, moving at 0.1 rad/s in pan.
+  s.set_drift(0.1, 0.0, 0.2);
+  CHECK(s.at(0.0).pan_rad == Approx(0.02));
+  const SearchSpiral still(0.0, 0.0, StageLimits{}, opt);
+  CHECK(s.at(0.0).pan_rate_rad_s - still.at(0.0).pan_rate_rad_s == Approx(0.1).margin(1e-9));
+  CHECK(s.at(2 * d).pan_rad == Approx(0.1).margin(1e-6));  // drift stopped at 1 s
+  CHECK_THROWS_AS(s.set_drift(std::nan(""), 0, 0), InvalidArgument);
 }
 
 TEST_CASE("the spiral never leaves the stage limits", "[servo][search][limits]") {
@@ -63,7 +117,7 @@ struct Driver {
   double t = 0.0;
   LockState frame(bool visible, double rate = 0.0) {
     t += 1.0 / 30.0;
-    if (visible) m.set_last_known(0.1, 0.0);
+    if (visible) m.set_last_known(t, 0.1, 0.0);
     return m.update(t, visible, 0.1, 0.0, rate, 0.0);
   }
 };
@@ -109,6 +163,7 @@ TEST_CASE("a stage that does not stop is searched after the timeout; the search 
   opt.stop_timeout_s = 0.2;
   opt.spiral.speed_rad_s = 2.0;
   opt.spiral.max_radius_rad = 0.2;
+  opt.spiral.passes = 2;
   Driver d{LockMonitor(StageLimits{}, opt)};
   d.frame(true);
   d.frame(true);

@@ -126,10 +126,21 @@ TEST_CASE("rate limits keep the direction; position limits stop at the limit", "
   CHECK(limit_rates({-0.3, 0.0, false}, 1.0, 0.0, lim, opt).pan_rad_s == Approx(-0.3));
   // Beyond it (an overshoot): never further out.
   CHECK(limit_rates({0.3, 0.0, false}, 1.2, 0.0, lim, opt).pan_rad_s == 0.0);
-  // Near it: slow enough to arrive within the horizon.
+  // Near it: slow enough to arrive within the horizon, minus the margin for reading noise.
   const JointRates near = limit_rates({0.0, 0.2, false}, 0.0, 0.49, lim, opt);
-  CHECK(near.tilt_rad_s == Approx(0.1));
+  CHECK(near.tilt_rad_s == Approx((0.01 - opt.limit_margin_rad) / opt.limit_horizon_s));
   CHECK(near.saturated);
+  // Inside the margin: no rate outwards.
+  CHECK(
+      limit_rates({0.0, 0.2, false}, 0.0, 0.5 - 0.5 * opt.limit_margin_rad, lim, opt).tilt_rad_s ==
+      0.0);
+  // Far from it but fast: the braking distance v²/2a decides (a = 2 rad/s², d = 0.15 rad).
+  ServoOptions quick = opt;
+  quick.max_pan_rate_rad_s = 5.0;
+  const JointRates brake = limit_rates({3.0, 0.0, false}, 0.85, 0.0, lim, quick);
+  const double d = 0.15 - quick.limit_margin_rad;
+  CHECK(brake.pan_rad_s ==
+        Approx(std::min(d / quick.limit_horizon_s, std::sqrt(2 * quick.brake_accel_rad_s2 * d))));
 
   ServoOptions bad;
   bad.gain_per_s = -1;

@@ -1,0 +1,152 @@
+#include "plugin/tracking/point_simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "core/common/error.hpp"
+
+namespace omni::tracking {
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// Board corners (the dot grid plus its margin) in W.
+std::vector<Eigen::Vector3d> board_corners(const DotTarget& t) {
+  const double m = t.margin_m;
+  const double w = (t.cols - 1) * t.pitch_m, h = (t.rows - 1) * t.pitch_m;
+  return {{-m, -m, 0}, {w + m, -m, 0}, {-m, h + m, 0}, {w + m, h + m, 0}};
+}
+}  // namespace
+
+TwoAxisModel reference_stage_model() {
+  TwoAxisModel m;
+  const Eigen::Vector3d n1(std::sin(0.9 * kDeg), -std::cos(0.9 * kDeg), 0.0);
+  m.axis1 = AxisLine::make(n1, Eigen::Vector3d(0.030, 0.0, -0.060));
+  const Eigen::Vector3d n2(std::cos(0.3 * kDeg), 0.5 * std::sin(0.3 * kDeg),
+                           0.866 * std::sin(0.3 * kDeg));
+  m.axis2 = AxisLine::make(n2, Eigen::Vector3d(0.0, 0.0015, -0.060) + 0.02 * n1);
+  for (EncoderModel* e : {&m.encoder1, &m.encoder2}) {
+    e->scale = 1.0 + 5e-5;
+    e->amplitude_rad = {0.008 * kDeg, 0.003 * kDeg};
+  }
+  m.encoder1.phase_rad = {0.7, 2.1};
+  m.encoder2.phase_rad = {-1.3, 0.4};
+  return m;
+}
+
+PointSimulationResult run_point_simulation(const Trajectory& trajectory,
+                                           const PointSimulationOptions& o) {
+  if (!(o.frame_rate_hz > 0.0) || !(o.reading_rate_hz > 0.0) || !(o.processing_latency_s >= 0.0)) {
+    throw InvalidArgument("point simulation: frame and reading rates > 0, latency >= 0");
+  }
+  o.intrinsics.Check();
+  const double duration = o.duration_s > 0.0 ? o.duration_s : trajectory.duration_s();
+  const DotTarget& target = o.target;
+  const Eigen::Vector3d centre_in_target((target.cols - 1) * target.pitch_m / 2.0,
+                                         (target.rows - 1) * target.pitch_m / 2.0, 0.0);
+  const std::vector<Eigen::Vector3d> corners = board_corners(target);
+
+  // Start aimed at the target (principal ray through its centre), plus the requested offset.
+  const Eigen::Vector3d c0 = trajectory.centre_at(0.0);
+  const auto aim = o.truth.aim(c0, Eigen::Vector3d::UnitZ(), 0.0, 0.0, o.stage.limits);
+  if (!aim) throw InvalidArgument("point simulation: the start position cannot be aimed at");
+  const double pan0 = o.truth.encoder1.reading_from_true(aim->pan_rad) + o.start_pan_offset_rad;
+  const double tilt0 = o.truth.encoder2.reading_from_true(aim->tilt_rad) + o.start_tilt_offset_rad;
+
+  KinematicStage stage(o.truth, o.stage, pan0, tilt0);
+  TrackingLoop loop(o.calibrated, o.intrinsics, o.stage.limits, o.tracking);
+  std::mt19937 rng(o.seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+
+  const double reading_dt = 1.0 / o.reading_rate_hz;
+  double next_reading = 0.0;
+  auto advance = [&](double t) {
+    while (next_reading <= t) {
+      stage.advance_to(next_reading);
+      loop.add_reading(stage.read());
+      next_reading += reading_dt;
+    }
+    stage.advance_to(t);
+  };
+
+  PointSimulationResult out;
+  out.summary.mode = "point";
+  out.summary.frame_rate_hz = o.frame_rate_hz;
+  out.summary.duration_s = duration;
+  double loop_wall_s = 0.0;
+  advance(0.0);
+  const int frames = static_cast<int>(std::floor(duration * o.frame_rate_hz));
+  for (int k = 1; k <= frames; ++k) {
+    const double t_cam = k / o.frame_rate_hz;
+    const double t_exp = t_cam + o.true_time_offset_s;  // stage clock
+    advance(t_exp);
+    const Rigid3d ref_from_cam = o.truth.ref_from_cam(stage.pan_true(), stage.tilt_true());
+    const Rigid3d ref_from_target = trajectory.ref_from_target(t_exp, centre_in_target);
+    const Rigid3d cam_from_target = ref_from_cam.inverse() * ref_from_target;
+    FrameRecord rec;
+    rec.p_true_in_ref = ref_from_target * target.reference_point_in_target;
+    rec.pan_true_rad = stage.pan_true();
+    rec.tilt_true_rad = stage.tilt_true();
+
+    const auto wall0 = std::chrono::steady_clock::now();
+    Observation obs;
+    obs.frame_id = k;
+    obs.exposure_time_s = t_cam;
+    // Visibility: in front, not occluded, not too oblique, every board corner inside the image.
+    const Eigen::Vector3d normal_in_cam = cam_from_target.linear().col(2);
+    const Eigen::Vector3d centre_in_cam = cam_from_target * centre_in_target;
+    obs.visible = !trajectory.occluded(t_exp);
+    if (!obs.visible) obs.why_not = "occluded";
+    if (obs.visible && std::acos(std::clamp(normal_in_cam.dot(centre_in_cam.normalized()), -1.0,
+                                            1.0)) > o.max_obliquity_rad) {
+      obs.visible = false;
+      obs.why_not = "board seen too obliquely";
+    }
+    for (const Eigen::Vector3d& corner : corners) {
+      if (!obs.visible) break;
+      const Eigen::Vector3d c = cam_from_target * corner;
+      if (!(c.z() > 0.05)) {
+        obs.visible = false;
+      } else {
+        const Eigen::Vector2d px = servo::project(o.intrinsics, c);
+        obs.visible = px.x() >= o.margin_px && px.y() >= o.margin_px &&
+                      px.x() <= o.width_px - 1 - o.margin_px &&
+                      px.y() <= o.height_px - 1 - o.margin_px;
+      }
+      if (!obs.visible) obs.why_not = "target not (fully) in the image";
+    }
+    if (obs.visible) {
+      // The same pose error moves both points alike: draw one offset for the board.
+      const Eigen::Vector3d dir = centre_in_cam.normalized();
+      Eigen::Vector3d noise(n01(rng), n01(rng), n01(rng));
+      noise *= o.lateral_sigma_m;
+      noise += dir * (dir.dot(noise) * (o.depth_sigma_m / o.lateral_sigma_m - 1.0));
+      obs.feature_in_cam = centre_in_cam + noise;
+      obs.reference_in_cam = cam_from_target * target.reference_point_in_target + noise;
+      obs.feature_px = servo::project(o.intrinsics, centre_in_cam) +
+                       o.pixel_sigma_px * Eigen::Vector2d(n01(rng), n01(rng));
+    }
+    const auto wall1 = std::chrono::steady_clock::now();
+    loop_wall_s += std::chrono::duration<double>(wall1 - wall0).count();
+
+    advance(t_exp + o.processing_latency_s);
+    const auto wall2 = std::chrono::steady_clock::now();
+    rec.result = loop.on_frame(obs, stage.now_s());
+    stage.command(rec.result.command.pan_rad_s, rec.result.command.tilt_rad_s);
+    loop_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall2).count();
+    if (rec.result.measured) rec.abs_err_m = (rec.result.p_in_ref - rec.p_true_in_ref).norm();
+    out.records.push_back(rec);
+  }
+  TrackingSummary& s = out.summary;
+  s.frames = frames;
+  s.rate_hz = loop_wall_s > 0.0 ? frames / loop_wall_s : 0.0;
+  s.lock_lost_frames = loop.lock().lost_frames();
+  s.reacquisitions = loop.lock().reacquisitions();
+  s.max_reacquire_s = loop.lock().max_reacquire_s();
+  s.limit_hits = stage.limit_hits();
+  summarise_errors(out.records, s);
+  return out;
+}
+
+}  // namespace omni::tracking

@@ -1,0 +1,37 @@
+// `omnimeter track` as a library call (the CLI is a thin adapter over run_track).
+//
+// A session file (format "omnimeter.session", docs/plugin.md) chooses the devices. With a
+// simulated camera ("camera": "sim") the run is a closed-loop simulation reported against the
+// truth; today that is the point-level simulation (point_simulation.hpp) on the reference-like
+// stage model; live devices and the rendered loop are not wired yet (docs/tracking.md "Status")
+// and are refused with a DeviceError saying so.
+#pragma once
+
+#include <string>
+
+#include "plugin/tracking/point_simulation.hpp"
+
+namespace omni::tracking {
+
+struct TrackRequest {
+  std::string session_path;
+  std::string trajectory_path;  ///< empty: a target resting 2 m ahead for `duration_s`
+  double duration_s = 0;        ///< 0: the trajectory's (10 s for the resting target)
+  unsigned seed = 1;
+  double start_pan_offset_deg = 0;  ///< start this far off the target
+  double start_tilt_offset_deg = 0;
+  double true_time_offset_ms = 0;     ///< simulated camera→stage clock offset
+  double assumed_time_offset_ms = 0;  ///< what the loop is told (AngleHistory's offset)
+  double frame_rate_hz = 30;
+  void Check() const;
+};
+
+/// Runs the request. Throws FormatError for bad files, InvalidArgument for bad values, DeviceError
+/// for a session whose devices the tracking loop cannot drive yet.
+PointSimulationResult run_track(const TrackRequest& request);
+
+/// The default options of the simulated reference rig's tracking (stage limits pan ±200°,
+/// tilt ±60°, 1 rad/s, 4 rad/s², servo gain 4/s, search spiral 10° pitch up to 34°).
+PointSimulationOptions default_point_simulation();
+
+}  // namespace omni::tracking

@@ -1,0 +1,58 @@
+// The summary of a tracking run against the truth, and its files (docs/tracking.md "Outputs").
+//
+// JSON keys (stable, read by scripts): frames, rate_hz, lock_lost_frames, reacquisitions,
+// mean_abs_err_mm, max_abs_err_mm, max_pixel_error_px; also max_pixel_error_settled_px (after
+// the first settle_s of each lock), measured_points, max_reacquire_s,
+// limit_hits, frame_rate_hz, duration_s, mode. Errors are |p_measured − p_true| of the reference
+// point at the exposure time; the pixel error is |feature − goal| over the frames in Tracking.
+// rate_hz is the loop's own throughput: frames per second of wall time spent in observation +
+// control (the simulation's stage integration excluded).
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "plugin/tracking/tracking_loop.hpp"
+
+namespace omni::tracking {
+
+struct FrameRecord {
+  FrameResult result;
+  Eigen::Vector3d p_true_in_ref{0, 0, 0};  ///< truth at exposure (simulations)
+  double abs_err_m = 0;                    ///< |measured − true| when measured
+  double pan_true_rad = 0, tilt_true_rad = 0;
+};
+
+struct TrackingSummary {
+  std::string mode;  ///< "point" (projection of the true model) or "rendered"
+  int frames = 0;
+  double frame_rate_hz = 0;
+  double duration_s = 0;
+  double rate_hz = 0;
+  int lock_lost_frames = 0;
+  int reacquisitions = 0;
+  double max_reacquire_s = 0;
+  int measured_points = 0;
+  double mean_abs_err_mm = 0;
+  double max_abs_err_mm = 0;
+  double max_pixel_error_px = 0;
+  /// The same, leaving out the first settle_s after each lock (the pull-in of a moving target).
+  double max_pixel_error_settled_px = 0;
+  double settle_s = 1.0;
+  int limit_hits = 0;
+  double pan_min_deg = 0, pan_max_deg = 0, tilt_min_deg = 0, tilt_max_deg = 0;
+};
+
+/// Fills the error statistics of `summary` from the records.
+void summarise_errors(const std::vector<FrameRecord>& records, TrackingSummary& summary);
+
+nlohmann::json to_json(const TrackingSummary& s);
+
+/// CSV, one row per frame: frame, t_s, state, measured, x_mm, y_mm, z_mm, true x/y/z_mm, err_mm,
+/// pixel_err_px, pan_deg, tilt_deg (readings at exposure, when measured), true_pan_deg,
+/// true_tilt_deg, note. Written atomically.
+void write_points_csv(const std::string& path, const std::vector<FrameRecord>& records);
+
+}  // namespace omni::tracking

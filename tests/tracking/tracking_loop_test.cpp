@@ -1,0 +1,194 @@
+// The closed loop at point level: the true (skewed, encoder-error) stage model projects the target,
+// the TrackingLoop servos a simulated stage; every figure is judged against the truth.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "core/common/error.hpp"
+#include "plugin/tracking/track_run.hpp"
+
+using namespace omni;
+using namespace omni::tracking;
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+std::string share(const std::string& rel) {
+  const char* dir = std::getenv("OMNI_SHARE_DIR");
+  REQUIRE(dir != nullptr);
+  return std::string(dir) + "/" + rel;
+}
+
+// The measurement noise the simulation injects: E|e| of a 3D Gaussian with the given σ's is
+// below √(σx² + σy² + σz²); the encoder adds σ_enc·distance per axis.
+double noise_rms_m(const PointSimulationOptions& o, double distance_m) {
+  const double enc = o.stage.reading_sigma_rad * distance_m;
+  return std::sqrt(2 * o.lateral_sigma_m * o.lateral_sigma_m + o.depth_sigma_m * o.depth_sigma_m +
+                   2 * enc * enc);
+}
+}  // namespace
+
+TEST_CASE("the loop converges from an offset at about the servo gain", "[tracking]") {
+  PointSimulationOptions o = default_point_simulation();
+  o.start_pan_offset_rad = 4.0 * kDeg;
+  o.start_tilt_offset_rad = -2.5 * kDeg;
+  o.duration_s = 3.0;
+  const auto res = run_point_simulation(Trajectory::stationary({0.0, 0.1, 2.0}, 3.0), o);
+  REQUIRE(res.records.size() == 90);
+  const double e0 = res.records.front().result.pixel_error_px.norm();
+  CHECK(e0 > 500.0);  // 4° off is ≈ 600 px
+  // After 1 s the error has decayed by about exp(−λ) (stage latency and the acquiring frames
+  // make it a little slower); after 2.5 s it is at the noise level.
+  const double e1 = res.records[29].result.pixel_error_px.norm();
+  CHECK(e1 < e0 * std::exp(-o.tracking.servo.gain_per_s * 1.0) * 3.0);
+  CHECK(e1 > e0 * std::exp(-o.tracking.servo.gain_per_s * 1.0) * 0.2);
+  CHECK(res.records.back().result.pixel_error_px.norm() < 1.0);
+  CHECK(res.summary.lock_lost_frames == 0);
+  CHECK(res.summary.limit_hits == 0);
+}
+
+TEST_CASE("T2 rail at 100 mm/s: lock kept, points within the noise", "[tracking]") {
+  PointSimulationOptions o = default_point_simulation();
+  const auto res =
+      run_point_simulation(Trajectory::load(share("trajectories/t2-rail-100mms.json")), o);
+  const TrackingSummary& s = res.summary;
+  CHECK(s.frames == 570);
+  CHECK(s.lock_lost_frames == 0);
+  CHECK(s.measured_points == s.frames);
+  CHECK(s.mean_abs_err_mm <= 0.3);  // the goal
+  // Against the injected noise: the mean |e| is below its RMS, the max below ~4.5 RMS.
+  const double rms_mm = noise_rms_m(o, 2.2) * 1e3;
+  CHECK(s.mean_abs_err_mm < rms_mm);
+  CHECK(s.max_abs_err_mm < 4.5 * rms_mm);
+  // Once locked, the feed-forward keeps the target within a pixel of the goal.
+  CHECK(s.max_pixel_error_settled_px < 1.0);
+  CHECK(s.limit_hits == 0);
+}
+
+TEST_CASE("360° walk at 10°/s: lock kept all the way round", "[tracking]") {
+  PointSimulationOptions o = default_point_simulation();
+  const auto res = run_point_simulation(Trajectory::load(share("trajectories/walk-360.json")), o);
+  const TrackingSummary& s = res.summary;
+  CHECK(s.lock_lost_frames == 0);
+  CHECK(s.reacquisitions == 0);
+  CHECK(s.pan_max_deg - s.pan_min_deg > 355.0);
+  CHECK(s.mean_abs_err_mm < noise_rms_m(o, 2.2) * 1e3);
+  CHECK(s.max_pixel_error_settled_px < 5.0);
+  CHECK(s.limit_hits == 0);
+}
+
+TEST_CASE("a sudden jump: loss, stop, search, re-acquisition", "[tracking][loss]") {
+  PointSimulationOptions o = default_point_simulation();
+  const auto res = run_point_simulation(Trajectory::load(share("trajectories/jump.json")), o);
+  const TrackingSummary& s = res.summary;
+  CHECK(s.reacquisitions == 1);
+  CHECK(s.lock_lost_frames > 0);
+  // The jump is 16.7° for a 10.1° half field of view; measured 2.43 s (docs/tracking.md).
+  CHECK(s.max_reacquire_s < 3.0);
+  // It ends locked on the new position.
+  const FrameRecord& last = res.records.back();
+  CHECK(last.result.state == servo::LockState::kTracking);
+  CHECK(last.result.pixel_error_px.norm() < 1.0);
+  CHECK(last.abs_err_m < 4.5 * noise_rms_m(o, 2.1));
+  // The stage was stopped before the search started: no frame searches before a stop frame.
+  bool stopped = false, searched_before_stop = false;
+  for (const FrameRecord& r : res.records) {
+    if (r.result.state == servo::LockState::kStopping) stopped = true;
+    if (r.result.state == servo::LockState::kSearching && !stopped) searched_before_stop = true;
+  }
+  CHECK(stopped);
+  CHECK_FALSE(searched_before_stop);
+}
+
+TEST_CASE("a short occlusion is coasted through; a long one is searched and re-acquired",
+          "[tracking][loss]") {
+  PointSimulationOptions o = default_point_simulation();
+  const Trajectory rail = Trajectory::load(share("trajectories/t2-rail-100mms.json"));
+  SECTION("two frames hidden") {
+    // A trajectory with an occlusion: build it from a file in a temp folder.
+    const std::string path = std::string(std::getenv("OMNI_BINARY_DIR")) + "/occl_short.json";
+    REQUIRE(std::system(("sed 's/\"orientation\": \"fixed\"/\"orientation\": \"fixed\", "
+                         "\"occlusions\": [{\"from_s\": 5.0, \"to_s\": 5.06}]/' " +
+                         share("trajectories/t2-rail-100mms.json") + " > " + path)
+                            .c_str()) == 0);
+    const auto res = run_point_simulation(Trajectory::load(path), o);
+    CHECK(res.summary.lock_lost_frames == 2);
+    CHECK(res.summary.reacquisitions == 0);
+    CHECK(res.summary.max_pixel_error_settled_px < 2.0);
+  }
+  SECTION("one second hidden while moving") {
+    const std::string path = std::string(std::getenv("OMNI_BINARY_DIR")) + "/occl_long.json";
+    REQUIRE(std::system(("sed 's/\"orientation\": \"fixed\"/\"orientation\": \"fixed\", "
+                         "\"occlusions\": [{\"from_s\": 5.0, \"to_s\": 6.0}]/' " +
+                         share("trajectories/t2-rail-100mms.json") + " > " + path)
+                            .c_str()) == 0);
+    const auto res = run_point_simulation(Trajectory::load(path), o);
+    CHECK(res.summary.reacquisitions == 1);
+    CHECK(res.summary.lock_lost_frames >= 30);
+    CHECK(res.records.back().result.state == servo::LockState::kTracking);
+    CHECK(res.summary.limit_hits == 0);
+  }
+  (void)rail;
+}
+
+TEST_CASE("stage limits are never exceeded, even when the target leaves the range",
+          "[tracking][limits]") {
+  PointSimulationOptions o = default_point_simulation();
+  o.stage.limits.pan_min = -8.0 * kDeg;
+  o.stage.limits.pan_max = 8.0 * kDeg;
+  o.stage.limits.tilt_min = -5.0 * kDeg;
+  o.stage.limits.tilt_max = 5.0 * kDeg;
+  // The rail spans ±25° of pan: the target walks out of the stage's reach on both sides.
+  const std::string path = std::string(std::getenv("OMNI_BINARY_DIR")) + "/rail_mid.json";
+  REQUIRE(std::system(("sed 's/\"p_mm\": \\[-950.0/\"p_mm\": [0.0/' " +
+                       share("trajectories/t2-rail-100mms.json") + " > " + path)
+                          .c_str()) == 0);
+  const auto res = run_point_simulation(Trajectory::load(path), o);
+  CHECK(res.summary.limit_hits == 0);
+  for (const FrameRecord& r : res.records) {
+    const double pan_reading = o.truth.encoder1.reading_from_true(r.pan_true_rad);
+    const double tilt_reading = o.truth.encoder2.reading_from_true(r.tilt_true_rad);
+    CHECK(pan_reading <= o.stage.limits.pan_max + 1e-9);
+    CHECK(pan_reading >= o.stage.limits.pan_min - 1e-9);
+    CHECK(tilt_reading <= o.stage.limits.tilt_max + 1e-9);
+    CHECK(tilt_reading >= o.stage.limits.tilt_min - 1e-9);
+  }
+  CHECK(res.summary.lock_lost_frames > 0);  // it had to let the target go
+}
+
+TEST_CASE("the time offset matters, and the loop's parameter corrects it", "[tracking][time]") {
+  PointSimulationOptions o = default_point_simulation();
+  o.true_time_offset_s = 0.025;  // the stage clock is 25 ms ahead of the camera's
+  const Trajectory rail = Trajectory::load(share("trajectories/t2-rail-100mms.json"));
+  const auto wrong = run_point_simulation(rail, o);
+  o.tracking.angles.time_offset_s = 0.025;
+  const auto right = run_point_simulation(rail, o);
+  // 25 ms at ≈ 0.05 rad/s of pan, 2 m away: ≈ 2.5 mm of error along the rail.
+  CHECK(wrong.summary.mean_abs_err_mm > 1.5);
+  CHECK(right.summary.mean_abs_err_mm < noise_rms_m(o, 2.2) * 1e3);
+}
+
+TEST_CASE("small calibration errors do not break the loop", "[tracking]") {
+  PointSimulationOptions o = default_point_simulation();
+  o.calibrated.axis1 = AxisLine::make(o.truth.axis1.direction + Eigen::Vector3d(2e-3, 0, 1e-3),
+                                      o.truth.axis1.point + Eigen::Vector3d(1e-3, 0, 0));
+  o.calibrated.encoder1 = EncoderModel{};  // the harmonics unknown
+  const auto res =
+      run_point_simulation(Trajectory::load(share("trajectories/t2-rail-100mms.json")), o);
+  CHECK(res.summary.lock_lost_frames == 0);
+  CHECK(res.summary.max_pixel_error_settled_px < 2.0);
+}
+
+TEST_CASE("bad requests are refused with typed errors", "[tracking]") {
+  TrackRequest r;
+  r.session_path = share("sessions/sim-paper-2024.json");
+  r.duration_s = -1;
+  CHECK_THROWS_AS(run_track(r), InvalidArgument);
+  r.duration_s = 1;
+  r.trajectory_path = share("trajectories/README.md");
+  CHECK_THROWS_AS(run_track(r), FormatError);
+  r.session_path = share("trajectories/jump.json");
+  r.trajectory_path.clear();
+  CHECK_THROWS_AS(run_track(r), FormatError);
+}
