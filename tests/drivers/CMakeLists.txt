@@ -9,3 +9,16 @@ omni_add_test(drivers_sim_test
 omni_add_test(drivers_emulator_test
   SOURCES ptu_emulator_test.cpp pelco_emulator_test.cpp
   LINK omni::emulators)
+omni_add_test(drivers_transport_test
+  SOURCES transport_test.cpp
+  LINK omni::drivers_transport)
+omni_add_test(drivers_device_test
+  SOURCES ptu_stage_test.cpp pelco_stage_test.cpp stage_uri_test.cpp
+  LINK omni::drivers omni::emulators)
+if(TARGET omnimeter)
+  omni_add_test(drivers_cli_test
+    SOURCES emulate_cli_test.cpp
+    LINK omni::drivers)
+  target_compile_definitions(drivers_cli_test PRIVATE OMNI_CLI_PATH="$<TARGET_FILE:omnimeter>")
+  add_dependencies(drivers_cli_test omnimeter)
+endif()

@@ -1,0 +1,43 @@
+// Shared by the driver tests: an emulator served on a pty or on loopback TCP, and a transport to
+// it.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "drivers/emulators/emulator_server.hpp"
+#include "drivers/emulators/pelco_emulator.hpp"
+#include "drivers/emulators/ptu_emulator.hpp"
+#include "drivers/transport/serial_transport.hpp"
+#include "drivers/transport/tcp_transport.hpp"
+
+namespace omni::drivers::testing {
+
+enum class Link { kPty, kTcp };
+
+inline const char* link_name(Link l) { return l == Link::kPty ? "pty" : "tcp"; }
+
+/// A stage with no repeatability noise (exact arithmetic in the checks) unless `noisy`.
+inline SimStageOptions stage_options(bool noisy) {
+  SimStageOptions o;
+  if (!noisy) o.pan.noise_sigma_rad = o.tilt.noise_sigma_rad = 0;
+  return o;
+}
+
+inline std::unique_ptr<EmulatorServer> serve(std::unique_ptr<DeviceEmulator> device, Link link) {
+  if (link == Link::kPty) return EmulatorServer::on_pty(std::move(device));
+  return EmulatorServer::on_tcp(std::move(device), "127.0.0.1", 0);
+}
+
+inline std::unique_ptr<Transport> connect(const EmulatorServer& server, Link link,
+                                          int baud = 9600) {
+  if (link == Link::kPty) return std::make_unique<SerialTransport>(server.endpoint(), baud);
+  return std::make_unique<TcpTransport>("127.0.0.1", server.port(),
+                                        deadline_in(std::chrono::seconds(2)));
+}
+
+inline double elapsed_s(TimePoint since) {
+  return std::chrono::duration<double>(SteadyClock::now() - since).count();
+}
+
+}  // namespace omni::drivers::testing

@@ -1,0 +1,202 @@
+// The PTU driver against its emulator over a real pty and over loopback TCP: init, moves read back
+// against the emulator's ground truth, limits, velocity mode, reset, and every fault.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <thread>
+
+#include "core/common/error.hpp"
+#include "drivers/devices/ptu_stage.hpp"
+#include "tests/drivers/device_fixture.hpp"
+
+using namespace omni::drivers;
+using namespace omni::drivers::testing;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct PtuRig {
+  Link link;
+  std::unique_ptr<EmulatorServer> server;
+  std::unique_ptr<PtuStage> stage;
+  explicit PtuRig(Link l, bool noisy = true) : link(l) {
+    server = serve(std::make_unique<PtuEmulator>(PtuEmulatorOptions{}, stage_options(noisy)), l);
+    PtuStageOptions options;
+    options.expect_banner = l == Link::kTcp;
+    stage = std::make_unique<PtuStage>(connect(*server, l), options, deadline_in(2s));
+    // Fast moves keep the tests short: the unit's upper speed and its largest acceleration.
+    for (Axis a : {Axis::kPan, Axis::kTilt}) {
+      stage->set_speed(a, 6000 * step(), deadline_in(1s));
+      stage->set_acceleration(a, 40000 * step(), deadline_in(1s));
+    }
+  }
+  static double step() { return 23.142857 / 3600 * M_PI / 180; }
+};
+
+}  // namespace
+
+TEST_CASE("PTU driver: init reads resolution and limits; a move reads back within tolerance",
+          "[ptu][device]") {
+  const Link link = GENERATE(Link::kPty, Link::kTcp);
+  INFO(link_name(link));
+  PtuRig rig(link);
+  PtuStage& stage = *rig.stage;
+  CHECK(stage.arcsec_per_step(Axis::kPan) == Approx(23.142857));
+  CHECK(stage.hardware_limits(Axis::kPan).max_rad == Approx(27999 * PtuRig::step()));
+  CHECK(stage.hardware_limits(Axis::kTilt).min_rad == Approx(-7000 * PtuRig::step()));
+
+  const double pan = 0.2, tilt = -0.1;
+  const TimePoint t0 = SteadyClock::now();
+  stage.move_to(pan, tilt, deadline_in(5s));
+  CHECK(elapsed_s(t0) < 2.0);
+  // Truth from the emulator's stage; readings from the wire.
+  const AngleReading truth = rig.server->stage().true_angles();
+  const TimePoint before = SteadyClock::now();
+  const AngleReading read = stage.angles(deadline_in(1s));
+  CHECK(read.stamp >= before);
+  CHECK(read.stamp <= SteadyClock::now());
+  const SimAxisOptions& o = rig.server->stage().options().pan;
+  const double step = PtuRig::step();
+  // The target is the nearest step; a reading is the step nearest to the noisy, quantised encoder.
+  CHECK(std::abs(truth.pan_rad - pan) <= 0.5 * step + 1e-12);
+  CHECK(std::abs(truth.tilt_rad - tilt) <= 0.5 * step + 1e-12);
+  const double read_bound = 0.5 * step + 0.5 * o.quantum_rad + 5 * o.noise_sigma_rad;
+  CHECK(std::abs(read.pan_rad - truth.pan_rad) <= read_bound);
+  CHECK(std::abs(read.tilt_rad - truth.tilt_rad) <= read_bound);
+  const StageStatus s = stage.status(deadline_in(1s));
+  CHECK_FALSE(s.pan.moving);
+  CHECK_FALSE(s.tilt.moving);
+  CHECK(s.mode == ControlMode::kPosition);
+
+  // Relative move.
+  stage.move_by(-0.05, 0.02, deadline_in(5s));
+  const AngleReading t2 = rig.server->stage().true_angles();
+  CHECK(std::abs(t2.pan_rad - (read.pan_rad - 0.05)) <= step + read_bound);
+  CHECK(std::abs(t2.tilt_rad - (read.tilt_rad + 0.02)) <= step + read_bound);
+}
+
+TEST_CASE("PTU driver: limits are refused locally and by the unit", "[ptu][device][limits]") {
+  const Link link = GENERATE(Link::kPty, Link::kTcp);
+  INFO(link_name(link));
+  PtuRig rig(link);
+  PtuStage& stage = *rig.stage;
+  CHECK_THROWS_AS(stage.move_to(3.2, 0.0, deadline_in(1s)), omni::InvalidArgument);
+  stage.set_user_limits(Axis::kTilt, {-0.1, 0.1});
+  CHECK_THROWS_AS(stage.move_to(0.0, 0.2, deadline_in(1s)), omni::InvalidArgument);
+  CHECK_FALSE(rig.server->stage().moving(Axis::kTilt));
+  try {
+    stage.command(ptu::Op::kPP, 99999, deadline_in(1s));
+    FAIL("the unit accepted PP99999");
+  } catch (const omni::DeviceError& e) {
+    CHECK(std::string(e.what()).find("Maximum allowable Pan position is 27999") !=
+          std::string::npos);
+  }
+  CHECK_THROWS_AS(stage.set_speed(Axis::kPan, 1.0, deadline_in(1s)), omni::InvalidArgument);
+  CHECK_THROWS_AS(stage.set_velocity(1.0, 0, deadline_in(1s)), omni::InvalidArgument);
+  // The link is still in step after the refusals.
+  CHECK_NOTHROW(stage.angles(deadline_in(1s)));
+}
+
+TEST_CASE("PTU driver: velocity mode, stop, and reset", "[ptu][device]") {
+  const Link link = GENERATE(Link::kPty, Link::kTcp);
+  INFO(link_name(link));
+  PtuRig rig(link);
+  PtuStage& stage = *rig.stage;
+  stage.set_velocity(0.3, -0.2, deadline_in(1s));
+  std::this_thread::sleep_for(300ms);
+  CHECK(stage.status(deadline_in(1s)).mode == ControlMode::kVelocity);
+  stage.stop(deadline_in(1s));
+  stage.wait_until_stopped(deadline_in(3s));
+  const AngleReading after = rig.server->stage().true_angles();
+  // At least the distance of the ramp-up-free part: rate × (time − accel time) / 2.
+  CHECK(after.pan_rad > 0.3 * 0.3 * 0.5);
+  CHECK(after.tilt_rad < -0.2 * 0.3 * 0.5);
+  stage.home(deadline_in(5s));
+  const AngleReading home = rig.server->stage().true_angles();
+  CHECK(std::abs(home.pan_rad) < 1e-12);
+  CHECK(std::abs(home.tilt_rad) < 1e-12);
+  // Back in position mode after the reset.
+  stage.move_to(0.05, 0.05, deadline_in(3s));
+  CHECK(rig.server->stage().true_angles().pan_rad == Approx(0.05).margin(PtuRig::step()));
+}
+
+TEST_CASE("PTU driver: each fault gives its typed error within the deadline, then recovers",
+          "[ptu][device][faults]") {
+  const Link link = GENERATE(Link::kPty, Link::kTcp);
+  INFO(link_name(link));
+  PtuRig rig(link);
+  PtuStage& stage = *rig.stage;
+  EmulatorServer& server = *rig.server;
+  const auto recovered = [&] { CHECK_NOTHROW(stage.angles(deadline_in(1s))); };
+
+  SECTION("dropped reply → TimeoutError at the deadline") {
+    server.set_faults(FaultSpec::parse("drop=1"));
+    const TimePoint t0 = SteadyClock::now();
+    CHECK_THROWS_AS(stage.angles(t0 + 200ms), omni::TimeoutError);
+    CHECK(elapsed_s(t0) >= 0.199);
+    CHECK(elapsed_s(t0) < 0.35);
+    server.set_faults({});
+    recovered();
+  }
+  SECTION("corrupted reply → ProtocolError before the deadline") {
+    server.set_faults(FaultSpec::parse("corrupt=1"));
+    const TimePoint t0 = SteadyClock::now();
+    CHECK_THROWS_AS(stage.angles(t0 + 1s), omni::ProtocolError);
+    CHECK(elapsed_s(t0) < 0.5);
+    server.set_faults({});
+    recovered();
+  }
+  SECTION("delayed reply: late → TimeoutError, then the stale bytes are discarded") {
+    server.set_faults(FaultSpec::parse("delay=300"));
+    CHECK_THROWS_AS(stage.angles(deadline_in(100ms)), omni::TimeoutError);
+    std::this_thread::sleep_for(400ms);  // the late reply arrives meanwhile
+    server.set_faults(FaultSpec::parse("delay=20"));
+    const AngleReading r = stage.angles(deadline_in(1s));  // slower but within its deadline
+    CHECK(std::abs(r.pan_rad) < 0.01);
+    server.set_faults({});
+    recovered();
+  }
+  SECTION("disconnect → the link's error, then reconnect() recovers") {
+    server.set_faults(FaultSpec::parse("disconnect=1,outage=300"));
+    const TimePoint t0 = SteadyClock::now();
+    if (link == Link::kTcp) {
+      CHECK_THROWS_AS(stage.angles(t0 + 1s), omni::DeviceError);  // peer closed
+      CHECK(elapsed_s(t0) < 0.5);
+    } else {
+      CHECK_THROWS_AS(stage.angles(t0 + 150ms), omni::TimeoutError);  // a serial line goes quiet
+      std::this_thread::sleep_for(250ms);
+    }
+    stage.reconnect(deadline_in(2s));
+    recovered();
+    if (link == Link::kTcp) CHECK(server.connections() == 2);
+  }
+  SECTION("stuck axis → TimeoutError at the deadline; released, the move completes") {
+    server.set_faults(FaultSpec::parse("stuck=pan"));
+    const TimePoint t0 = SteadyClock::now();
+    CHECK_THROWS_AS(stage.move_to(0.1, 0.05, t0 + 400ms), omni::TimeoutError);
+    CHECK(elapsed_s(t0) >= 0.39);
+    CHECK(elapsed_s(t0) < 0.6);
+    server.set_faults({});
+    stage.wait_until_stopped(deadline_in(3s));
+    CHECK(server.stage().true_angles().pan_rad == Approx(0.1).margin(PtuRig::step()));
+  }
+  SECTION("spontaneous limit report → DeviceError naming the axis, once") {
+    server.set_faults(FaultSpec::parse("limit=tilt@0"));
+    std::this_thread::sleep_for(30ms);
+    try {
+      stage.angles(deadline_in(1s));
+      FAIL("no limit error");
+    } catch (const omni::DeviceError& e) {
+      CHECK(std::string(e.what()).find("tilt") != std::string::npos);
+    }
+    recovered();
+  }
+}
+
+TEST_CASE("PTU driver: opening with no unit answering times out at the deadline", "[ptu][device]") {
+  PseudoTerminal silent;  // nobody serves the master
+  const TimePoint t0 = SteadyClock::now();
+  CHECK_THROWS_AS(PtuStage(std::make_unique<SerialTransport>(silent.slave_path(), 9600),
+                           PtuStageOptions{}, t0 + 200ms),
+                  omni::TimeoutError);
+  CHECK(elapsed_s(t0) < 0.4);
+}

@@ -1,0 +1,75 @@
+// Stage URIs: parsing (errors name the bad part) and open_stage against the emulators.
+#include <catch2/catch.hpp>
+
+#include "core/common/error.hpp"
+#include "drivers/devices/stage_uri.hpp"
+#include "drivers/sim/sim_stage.hpp"
+#include "tests/drivers/device_fixture.hpp"
+
+using namespace omni::drivers;
+using namespace omni::drivers::testing;
+using namespace std::chrono_literals;
+
+namespace {
+std::string error_of(const std::string& uri) {
+  try {
+    StageUri::parse(uri);
+  } catch (const omni::InvalidArgument& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("stage URIs parse", "[uri]") {
+  StageUri u = StageUri::parse("ptu:///dev/ttyUSB0?baud=9600");
+  CHECK(u.scheme == "ptu");
+  CHECK(u.path == "/dev/ttyUSB0");
+  CHECK(u.integer("baud", 0) == 9600);
+  u = StageUri::parse("ptu+tcp://192.168.1.110:4000");
+  CHECK(u.host == "192.168.1.110");
+  CHECK(u.port == 4000);
+  u = StageUri::parse("pelco:///dev/ttyS0?addr=1&baud=2400");
+  CHECK(u.path == "/dev/ttyS0");
+  CHECK(u.integer("addr", 0) == 1);
+  CHECK(u.integer("baud", 0) == 2400);
+  u = StageUri::parse("sim:?rig=share/rigs/paper-2024.json");
+  CHECK(u.text("rig", "") == "share/rigs/paper-2024.json");
+  CHECK(StageUri::parse("sim:").params.empty());
+}
+
+TEST_CASE("stage URI errors name the bad part", "[uri]") {
+  CHECK(error_of("foo://x").find("unknown scheme 'foo'") != std::string::npos);
+  CHECK(error_of("ptu+tcp://host:99999").find("port '99999'") != std::string::npos);
+  CHECK(error_of("ptu+tcp://host").find("HOST:PORT") != std::string::npos);
+  CHECK(error_of("ptu:///dev/ttyUSB0?speed=9600").find("unknown parameter 'speed'") !=
+        std::string::npos);
+  CHECK(error_of("ptu://dev/ttyUSB0").find("empty host") != std::string::npos);
+  CHECK(error_of("pelco:/dev/ttyS0").find("'//'") != std::string::npos);
+  CHECK(error_of("nothing").find("no scheme") != std::string::npos);
+  CHECK(error_of("sim:foo").find("no path") != std::string::npos);
+  CHECK_THROWS_AS(StageUri::parse("ptu:///dev/x?baud=fast").integer("baud", 0),
+                  omni::InvalidArgument);
+  CHECK_THROWS_AS(open_stage("pelco:///dev/null?tilt=sideways"), omni::InvalidArgument);
+}
+
+TEST_CASE("open_stage opens every kind of stage", "[uri][device]") {
+  auto sim = open_stage("sim:?seed=3");
+  CHECK(dynamic_cast<SimStage*>(sim.get()) != nullptr);
+
+  auto ptu_pty = serve(std::make_unique<PtuEmulator>(), Link::kPty);
+  auto ptu = open_stage("ptu://" + ptu_pty->endpoint() + "?baud=9600", deadline_in(2s));
+  CHECK(ptu->describe().find(ptu_pty->endpoint()) != std::string::npos);
+  CHECK_NOTHROW(ptu->angles(deadline_in(1s)));
+
+  auto ptu_tcp = serve(std::make_unique<PtuEmulator>(), Link::kTcp);
+  auto ptu2 = open_stage("ptu+tcp://127.0.0.1:" + std::to_string(ptu_tcp->port()), deadline_in(2s));
+  CHECK_NOTHROW(ptu2->angles(deadline_in(1s)));
+
+  auto pelco_pty = serve(std::make_unique<PelcoEmulator>(), Link::kPty);
+  auto pelco =
+      open_stage("pelco://" + pelco_pty->endpoint() + "?addr=1&baud=2400", deadline_in(2s));
+  CHECK_NOTHROW(pelco->angles(deadline_in(1s)));
+
+  CHECK_THROWS_AS(open_stage("ptu:///nonexistent/ttyX"), omni::DeviceError);
+}
