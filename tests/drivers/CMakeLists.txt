@@ -22,3 +22,6 @@ if(TARGET omnimeter)
   target_compile_definitions(drivers_cli_test PRIVATE OMNI_CLI_PATH="$<TARGET_FILE:omnimeter>")
   add_dependencies(drivers_cli_test omnimeter)
 endif()
+omni_add_test(drivers_camera_test
+  SOURCES camera_source_test.cpp
+  LINK omni::drivers_camera omni::drivers_sim)
