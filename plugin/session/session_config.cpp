@@ -129,6 +129,7 @@ SessionConfig load_session_config(const std::string& path) {
   }
   if (f.has(f.root(), "rig")) c.rig_file = resolve(base, f.string(f.root(), "rig"));
   c.calibration_file = resolve(base, f.string(f.root(), "calibration"));
+  if (f.has(f.root(), "sim_target")) c.sim_target = f.string(f.root(), "sim_target");
   if (f.has(f.root(), "target")) c.target_file = resolve(base, f.string(f.root(), "target"));
   read_frame(f, c);
   c.fake = read_fake(f);

@@ -47,6 +47,7 @@ struct SessionConfig {
   std::string rig_file;          ///< resolved path, empty if absent
   std::string calibration_file;  ///< resolved path (required)
   std::string target_file;       ///< resolved path, empty if absent
+  std::string sim_target;        ///< "sim_target": the rig's static target measured (sim camera)
   std::string frame_name = "ref";
   /// p_in_frame = frame_from_ref * p_in_ref; identity for "ref".
   Rigid3d frame_from_ref = Rigid3d::Identity();

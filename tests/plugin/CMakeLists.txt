@@ -13,7 +13,8 @@ if(OMNI_WERROR)
 endif()
 add_dependencies(capi_host_test omnimeter_plugin)
 add_test(NAME capi_host_test
-         COMMAND capi_host_test $<TARGET_FILE:omnimeter_plugin> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+         COMMAND capi_host_test $<TARGET_FILE:omnimeter_plugin> ${CMAKE_CURRENT_SOURCE_DIR}/data
+                 ${PROJECT_SOURCE_DIR}/share)
 set_tests_properties(capi_host_test PROPERTIES TIMEOUT 60)
 add_test(NAME capi_exports_test
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:omnimeter_plugin>
@@ -36,3 +37,9 @@ endif()
 add_test(NAME docs_host_example
          COMMAND host_example ${PROJECT_SOURCE_DIR}/share/sessions/fake-demo.json)
 set_tests_properties(docs_host_example PROPERTIES TIMEOUT 30 PASS_REGULAR_EXPRESSION "at nominal")
+
+# The truth calibration of a simulated rig (share/sessions/paper-2024-truth-calibration.json).
+add_executable(make_truth_calibration make_truth_calibration.cpp)
+target_link_libraries(make_truth_calibration PRIVATE omni::sim omni::calibration)
+target_include_directories(make_truth_calibration PRIVATE ${PROJECT_SOURCE_DIR})
+omni_target_options(make_truth_calibration)

@@ -1,11 +1,13 @@
 /* A host application's view of the plugin: C99, compiled separately from the library, linked only
  * with -ldl. It dlopens libomnimeter_plugin.so and exercises the whole C ABI.
  *
- *   capi_host_test <path/to/libomnimeter_plugin.so> <folder of the test session configs>
+ *   capi_host_test <libomnimeter_plugin.so> <folder of the test session configs> <share folder>
  *
  * The sessions use the scripted fake instrument (tests/plugin/data/fake-session.json): its target
  * sits at TRUTH_MM with isotropic noise SIGMA_MM, so measured points are judged against that truth
  * with their own covariance (normalised error e' S^-1 e, chi-square with 3 dof).
+ * The simulated reference rig (share/sessions/sim-paper-2024.json) is opened too: its points come
+ * from rendered images, judged against the rig file's truth with their own covariance.
  * Exit code 0 when every check passes; each failure prints one line. */
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
@@ -254,6 +256,36 @@ static void test_user_frame(const char* dir) {
   api.close(s);
 }
 
+/* The simulated reference rig (share/sessions/sim-paper-2024.json): images rendered, detected and
+ * measured. Truth: the origin dot of the rig's static target "static0", i.e. the translation of
+ * its ref_from_target in share/rigs/paper-2024.json (the reference point is the origin dot). */
+static void test_sim_rig(const char* share) {
+  static const double truth_mm[3] = {105.07569485862953, -74.99496666188686, 2002.6943983856746};
+  const double away_mm[3] = {2000.0, 0.0, 0.0};
+  omnimeter_session* s = NULL;
+  omnimeter_point p;
+  int i;
+  omnimeter_status st = api.open(data_path(share, "sessions/sim-paper-2024.json"), &s);
+  expect_status(st, OMNIMETER_OK, NULL, "open sim-paper-2024.json");
+  if (!s) return;
+  for (i = 0; i < 3; ++i) {
+    p.struct_size = sizeof p;
+    st = api.measure_point(s, &p);
+    expect_status(st, OMNIMETER_OK, s, "measure on the simulated rig");
+    if (st != OMNIMETER_OK) break;
+    CHECK(mahalanobis2(&p, truth_mm) < 16.27, "rig point (%f, %f, %f) mm, var %g mm^2", p.xyz_mm[0],
+          p.xyz_mm[1], p.xyz_mm[2], p.cov_mm2[0]);
+    CHECK(p.dots_used == 49, "dots_used %d", p.dots_used);
+    CHECK(p.cov_mm2[0] > 0 && p.cov_mm2[0] < 0.01, "var_x %g mm^2", p.cov_mm2[0]);
+  }
+  st = api.aim(s, away_mm);
+  expect_status(st, OMNIMETER_OK, s, "aim the rig away from its target");
+  p.struct_size = sizeof p;
+  st = api.measure_point(s, &p);
+  expect_status(st, OMNIMETER_E_NOT_VISIBLE, s, "rig measure with the target out of view");
+  api.close(s);
+}
+
 static void test_open_errors(const char* dir) {
   omnimeter_session* s = (omnimeter_session*)&s; /* must be reset to NULL on failure */
   omnimeter_status st;
@@ -297,8 +329,8 @@ static void test_open_errors(const char* dir) {
 
 int main(int argc, char** argv) {
   void* lib;
-  if (argc != 3) {
-    fprintf(stderr, "usage: %s <libomnimeter_plugin.so> <data folder>\n", argv[0]);
+  if (argc != 4) {
+    fprintf(stderr, "usage: %s <libomnimeter_plugin.so> <data folder> <share folder>\n", argv[0]);
     return 2;
   }
   lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
@@ -334,6 +366,7 @@ int main(int argc, char** argv) {
   test_measure(argv[2]);
   test_user_frame(argv[2]);
   test_tracking(argv[2]);
+  test_sim_rig(argv[3]);
   dlclose(lib);
   if (failures) {
     fprintf(stderr, "%d check(s) failed\n", failures);

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "plugin/session/fake_instrument.hpp"
+#include "plugin/session/rig_instrument.hpp"
 #include "plugin/session/session.hpp"
 
 namespace {
@@ -80,7 +81,6 @@ TEST_CASE("open_session: calibration problems are CalibrationErrors naming the f
       }));
   CHECK_THROWS_AS(omni::open_session(data_dir() + "/fake-garbage-calibration.json"),
                   omni::CalibrationError);
-  CHECK_THROWS_AS(omni::open_session(data_dir() + "/rig-session.json"), omni::NotAvailableError);
 }
 
 TEST_CASE("fake instrument: aiming puts the optical axis through the point") {
@@ -126,4 +126,46 @@ TEST_CASE("session: the fake target leaves the view when the stage turns away") 
   s->aim(Eigen::Vector3d(2.0, 0.0, 0.0));
   CHECK_THROWS_AS(s->measure_point(), omni::NotVisibleError);
   CHECK_THROWS_AS(s->aim(Eigen::Vector3d(NAN, 0, 1)), omni::InvalidArgument);
+}
+
+TEST_CASE("rig session: the simulated paper-2024 rig measures its target within its covariance") {
+  const char* share = std::getenv("OMNI_SHARE_DIR");
+  REQUIRE(share != nullptr);
+  auto s = omni::open_session(std::string(share) + "/sessions/sim-paper-2024.json");
+  const Eigen::Vector3d truth = omni::rig_truth_in_ref(s->instrument());
+  // The target is in view at the start angles: rendered, detected and measured on pixels.
+  double sum_d2 = 0;
+  const int n = 6;
+  for (int i = 0; i < n; ++i) {
+    const omni::FramedPoint p = s->measure_point();
+    REQUIRE(p.in_ref.ok());
+    CHECK(p.in_ref.dots_used == 49);
+    const Eigen::Vector3d e = p.p_in_frame - truth;
+    const double d2 = e.dot(p.covariance_in_frame_m2.inverse() * e);
+    INFO("error " << e.transpose() * 1e3 << " mm, sigma " << p.in_ref.sigma_m().transpose() * 1e3
+                  << " mm, d2 " << d2);
+    CHECK(d2 < 16.27);  // χ²(3), 99.9 %
+    sum_d2 += d2;
+  }
+  // Mean of n χ²(3) draws: 3 ± sqrt(6/n); 5 standard errors.
+  CHECK(sum_d2 / n < 3.0 + 5.0 * std::sqrt(6.0 / n));
+  // Aim at the truth and measure there; turn away and the target is out of view.
+  s->aim(truth);
+  const omni::FramedPoint at = s->measure_at(truth);
+  const Eigen::Vector3d e = at.p_in_frame - truth;
+  CHECK(e.dot(at.covariance_in_frame_m2.inverse() * e) < 16.27);
+  s->aim(Eigen::Vector3d(2.0, 0.0, 0.0));
+  CHECK_THROWS_AS(s->measure_point(), omni::NotVisibleError);
+  CHECK_THROWS_AS(s->aim(Eigen::Vector3d(0.0, 1.0, 0.0)), omni::OutOfReachError);
+}
+
+TEST_CASE("rig session: a rig without its parts answers what is missing") {
+  const char* src = std::getenv("OMNI_SOURCE_DIR");
+  REQUIRE(src != nullptr);
+  try {
+    omni::open_session(std::string(src) + "/tests/plugin/data/rig-session.json");
+    FAIL("opened");
+  } catch (const omni::FormatError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("rig"));
+  }
 }
