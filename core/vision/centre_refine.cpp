@@ -68,12 +68,14 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
   struct RingPx {
     float dx, dy, g;
   };
-  std::vector<RingPx> ring;
-  ring.reserve(1024);
+  // Reused between calls (one buffer per thread): no allocation per dot.
+  thread_local std::vector<RingPx> ring;
+  ring.clear();
   double dark_sum = 0, dark_n = 0;
   {
     const int v0 = std::max(0, static_cast<int>(std::ceil(c.y() - reach_v)));
     const int v1 = std::min(H - 1, static_cast<int>(std::floor(c.y() + reach_v)));
+    const double core2 = s_core * s_core, ring02 = s_ring0 * s_ring0;
     for (int v = v0; v <= v1; ++v) {
       const double dy = v - c.y();
       double x0, x1;
@@ -81,13 +83,14 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
       const int u0 = std::max(0, static_cast<int>(std::ceil(c.x() + x0)));
       const int u1 = std::min(W - 1, static_cast<int>(std::floor(c.x() + x1)));
       const unsigned char* row = image[static_cast<unsigned>(v)];
+      const double qa = 0.25 * e.A, qb = 0.5 * e.B * dy, qc = 0.25 * e.C * dy * dy;
       for (int u = u0; u <= u1; ++u) {
         const double dx = u - c.x();
-        const double q = e.q(dx, dy);
-        if (q <= s_core * s_core) {
+        const double q = (qa * dx + qb) * dx + qc;
+        if (q <= core2) {
           dark_sum += row[u];
           dark_n += 1;
-        } else if (q >= s_ring0 * s_ring0) {
+        } else if (q >= ring02) {
           ring.push_back(
               {static_cast<float>(dx), static_cast<float>(dy), static_cast<float>(row[u])});
         }
@@ -98,18 +101,23 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
   Eigen::Vector3d plane(0, 0, 0);
   double cut = -1e30;  // residual below which a ring pixel is left out
   for (int fit = 0; fit < 2; ++fit) {
-    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-    double n = 0;
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sg = 0, sgx = 0, sgy = 0;
     for (const auto& p : ring) {
       if (fit > 0 && p.g - (plane(0) + plane(1) * p.dx + plane(2) * p.dy) < cut) continue;
-      const Eigen::Vector3d a(1.0, p.dx, p.dy);
-      ata += a * a.transpose();
-      atb += a * p.g;
       n += 1;
+      sx += p.dx;
+      sy += p.dy;
+      sxx += p.dx * p.dx;
+      sxy += p.dx * p.dy;
+      syy += p.dy * p.dy;
+      sg += p.g;
+      sgx += p.g * p.dx;
+      sgy += p.g * p.dy;
     }
     if (n < 12) return out;
-    plane = ata.ldlt().solve(atb);
+    Eigen::Matrix3d ata;
+    ata << n, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+    plane = ata.ldlt().solve(Eigen::Vector3d(sg, sgx, sgy));
     double s2 = 0;
     for (const auto& p : ring) {
       const double r = p.g - (plane(0) + plane(1) * p.dx + plane(2) * p.dy);

@@ -97,7 +97,9 @@ std::optional<TargetObservation> DotTracker::track(const vpImage<unsigned char>&
       static_cast<int>(idx.size()) < opt_.detect.pose.min_dots)
     return std::nullopt;
   try {
-    TargetObservation obs = estimate_dot_pose(cam_, target_, idx, cen, opt_.detect.pose, prev);
+    PoseOptions po = opt_.detect.pose;
+    po.bias_iterations = opt_.track_bias_iterations;
+    TargetObservation obs = estimate_dot_pose(cam_, target_, idx, cen, po, prev);
     if (obs.reprojection_rms_px > opt_.max_rms_px) return std::nullopt;
     obs.tracked = true;
     return obs;

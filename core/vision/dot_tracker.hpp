@@ -25,6 +25,9 @@ struct TrackOptions {
   double max_rms_px = 0.5;         ///< tracked pose rms above this: fall back to detection
   double min_dot_fraction = 0.5;   ///< fewer dots than this × the last frame's: fall back
   double max_jump_fraction = 0.4;  ///< a dot may move at most this × pitch in pixels
+  /// Bias-correction rounds when tracking: the previous pose is already close, so one round
+  /// (correction from the previous pose, then the pose) is as good as the cold path's three.
+  int track_bias_iterations = 1;
 };
 
 class DotTracker {

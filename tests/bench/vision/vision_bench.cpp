@@ -2,6 +2,8 @@
 // medians of: cold detection + pose (ours), tracking + pose (ours), OpenCV's findCirclesGrid +
 // solvePnP on the same images in the same run, and the centre errors of both against the true
 // projected dot centres. Prints JSON (stable keys) and writes it to --out FILE. Never asserts.
+// Times are this thread's CPU time (one core; OpenCV is set to one thread so that both sides
+// are measured alike); the *_wall_ms keys give the wall-clock medians of the same calls.
 //
 //   bench_vision [--out FILE] [--frames N] [--seed S]
 #include <algorithm>
@@ -10,8 +12,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
@@ -31,6 +35,13 @@ namespace {
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// CPU time of this thread [ms]: the cost on one core, unaffected by other processes sharing it.
+double thread_cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 double median(std::vector<double> v) {
@@ -86,7 +97,8 @@ int main(int argc, char** argv) {
   const sim::ImageFormation formation;  // blur 0.6 px, noise 2 grey, gradient 0.15
   std::mt19937_64 rng(seed);
 
-  std::vector<double> cold_ms, track_ms, cv_ms, err2, cv_err2;
+  std::vector<double> cold_ms, track_ms, cv_ms, err2, cv_err2, cold_wall, track_wall, cv_wall;
+  cv::setNumThreads(1);
   int cold_fail = 0, track_fail = 0, cv_fail = 0, tracked_frames = 0;
   // OpenCV's camera (the same forward model: k1 = kud).
   const cv::Mat K = (cv::Mat_<double>(3, 3) << cam.get_px(), 0, cam.get_u0(), 0, cam.get_py(),
@@ -106,10 +118,12 @@ int main(int argc, char** argv) {
 
     // Ours, cold.
     auto t0 = Clock::now();
+    double c0 = thread_cpu_ms();
     TargetObservation obs;
     try {
       obs = detect_dot_target(img, cam, target);
-      cold_ms.push_back(ms_since(t0));
+      cold_ms.push_back(thread_cpu_ms() - c0);
+      cold_wall.push_back(ms_since(t0));
       for (size_t k = 0; k < obs.dot_index.size(); ++k) {
         const auto& tp = truth[obs.dot_index[k]];
         err2.push_back((obs.centres_px[k] - Eigen::Vector2d(tp.get_u(), tp.get_v())).squaredNorm());
@@ -119,25 +133,30 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "frame %d: cold detection failed: %s\n", f, e.what());
     }
 
-    // Ours, tracking: a second frame after a small motion (0.5 mm, 0.05°), tracked from the first.
+    // Ours, tracking: three more frames after small motions (0.5 mm, 0.05° each), tracked from
+    // the first; the steady-state frames (2 and 3: vpDot2 already initialised) are timed.
     {
       DotTracker tracker(cam, target);
       try {
         tracker.process(img);
         Rigid3d moved = pose;
-        moved.translation() += Eigen::Vector3d(0.0005, -0.0003, 0.0004);
-        moved.linear() =
-            Eigen::AngleAxisd(0.0009, Eigen::Vector3d(0.3, 1, 0.2).normalized()) * moved.linear();
-        const auto img2 =
-            sim::render(cam, W, H, {{moved, target}}, formation, seed * 1000 + f + 500);
-        auto t1 = Clock::now();
-        const auto tobs = tracker.process(img2);
-        const double ms = ms_since(t1);
-        if (tobs.tracked) {
-          track_ms.push_back(ms);
-          ++tracked_frames;
-        } else {
-          ++track_fail;
+        for (int step = 1; step <= 3; ++step) {
+          moved.translation() += Eigen::Vector3d(0.0005, -0.0003, 0.0004);
+          moved.linear() =
+              Eigen::AngleAxisd(0.0009, Eigen::Vector3d(0.3, 1, 0.2).normalized()) * moved.linear();
+          const auto img2 =
+              sim::render(cam, W, H, {{moved, target}}, formation, seed * 1000 + f + 500 * step);
+          auto t1 = Clock::now();
+          const double c1 = thread_cpu_ms();
+          const auto tobs = tracker.process(img2);
+          const double ms = thread_cpu_ms() - c1;
+          if (!tobs.tracked) {
+            ++track_fail;
+          } else if (step >= 2) {
+            track_ms.push_back(ms);
+            track_wall.push_back(ms_since(t1));
+            ++tracked_frames;
+          }
         }
       } catch (const std::exception& e) {
         ++track_fail;
@@ -151,13 +170,15 @@ int main(int argc, char** argv) {
                 const_cast<unsigned char*>(img.bitmap));
       std::vector<cv::Point2f> centres;
       auto t2 = Clock::now();
+      const double c2 = thread_cpu_ms();
       const bool found = cv::findCirclesGrid(m, cv::Size(target.cols, target.rows), centres,
                                              cv::CALIB_CB_SYMMETRIC_GRID);
       cv::Mat rvec, tvec;
       if (found) cv::solvePnP(grid, centres, K, dist, rvec, tvec, false, cv::SOLVEPNP_ITERATIVE);
-      const double ms = ms_since(t2);
+      const double ms = thread_cpu_ms() - c2;
       if (found) {
         cv_ms.push_back(ms);
+        cv_wall.push_back(ms_since(t2));
         // OpenCV's order is its own (the grid has no cue for it): match each centre to the
         // nearest true centre for the error.
         for (const auto& c : centres) {
@@ -185,6 +206,10 @@ int main(int argc, char** argv) {
   j["ratio_cold_vs_opencv"] = median(cold_ms) / median(cv_ms);
   j["center_rms_px"] = rms(err2);
   j["opencv_center_rms_px"] = rms(cv_err2);
+  j["cold_detect_pose_wall_ms"] = median(cold_wall);
+  j["track_pose_wall_ms"] = median(track_wall);
+  j["opencv_detect_pose_wall_ms"] = median(cv_wall);
+  j["timing"] = "median thread CPU time per frame, one core, OpenCV limited to 1 thread";
   j["cold_failures"] = cold_fail;
   j["track_failures"] = track_fail;
   j["opencv_failures"] = cv_fail;

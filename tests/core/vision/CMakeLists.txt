@@ -4,3 +4,4 @@ omni_add_test(dot_track_test SOURCES dot_track_test.cpp LINK omni::vision omni::
 omni_add_test(vision_files_test SOURCES files_test.cpp LINK omni::vision omni::io)
 omni_add_test(checkerboard_test SOURCES checkerboard_test.cpp LINK omni::vision omni::sim)
 omni_add_test(real_images_test SOURCES real_images_test.cpp LINK omni::vision)
+omni_add_test(circle_bias_test SOURCES circle_bias_test.cpp LINK omni::vision omni::sim)
