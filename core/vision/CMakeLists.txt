@@ -1,7 +1,5 @@
-#Vision : camera model, dot - grid target, detection / tracking, \
-    pose(ViSP, OpenCV).docs / vision.md.
-file(GLOB omni_vision_sources CONFIGURE_DEPENDS ${
-  CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# Vision: camera model, dot-grid target, detection/tracking, pose (ViSP, OpenCV). docs/vision.md.
+file(GLOB omni_vision_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 omni_add_library(vision
   SOURCES ${omni_vision_sources}
   PUBLIC_LINK omni::geometry omni::io ${VISP_LIBRARIES} opencv_core opencv_imgproc opencv_calib3d
