@@ -126,8 +126,13 @@ RunSummary run_experiment(const Rig& rig, const RunOptions& options) {
   }
   info.target = "target.json";
   write_target_file(rig.target, options.out_dir + "/" + info.target);
+  // The rig itself (the true stage, camera poses, targets) for studies that score calibrations.
+  Rig rig_copy = rig;
+  rig_copy.target_file = info.target;  // the target file written next to it
+  save_rig(rig_copy, options.out_dir + "/rig.json");
   info.provenance = {{"generator", "omnimeter simulate"},
                      {"rig", rig.name},
+                     {"rig_file", "rig.json"},
                      {"experiment", options.plan.experiment},
                      {"seed", options.plan.seed},
                      {"step_deg", options.plan.step_deg}};

@@ -1,6 +1,7 @@
 // Running a simulated experiment: plan it (experiment_plan.hpp), render every frame at the TRUE
 // pose (render.hpp), and record it as a sequence folder (core/io/sequence.hpp) with the camera
-// files, the target file, the images and a manifest carrying readings and ground truth.
+// files, the target file, the images, a manifest carrying readings and ground truth, and a copy of
+// the rig file (rig.json, named in the manifest's provenance.rig_file: the true stage for scoring).
 // docs/simulation.md ("Experiments"), docs/formats.md ("sequence").
 #pragma once
 

@@ -64,6 +64,11 @@ TEST_CASE("T2 frames: true dot centres land on the dark blobs", "[sim][render]")
   const omni::io::Sequence seq = omni::io::read_sequence(dir);
   REQUIRE(seq.frames.size() == 2);
   CHECK(seq.info.cameras.count("main") == 1);
+  // The rig travels with the sequence: the same true stage comes back from it.
+  const omni::sim::Rig copy =
+      omni::sim::load_rig(seq.path_of(seq.info.provenance.at("rig_file").get<std::string>()));
+  CHECK(copy.stage.axis2.point.isApprox(rig().stage.axis2.point, 1e-15));
+  CHECK(copy.stage.encoder1.phase_rad == rig().stage.encoder1.phase_rad);
 
   // The camera file is ViSP's and carries the rig's intrinsics.
   vpCameraParameters cam;
