@@ -262,13 +262,17 @@ static void test_user_frame(const char* dir) {
 static void test_sim_rig(const char* share) {
   static const double truth_mm[3] = {105.07569485862953, -74.99496666188686, 2002.6943983856746};
   const double away_mm[3] = {2000.0, 0.0, 0.0};
+  const int n = 8;
   omnimeter_session* s = NULL;
   omnimeter_point p;
-  int i;
+  int i, j;
+  double sum_e2 = 0, sum_d2 = 0, sum_var = 0;
+  struct timespec t0, t1;
   omnimeter_status st = api.open(data_path(share, "sessions/sim-paper-2024.json"), &s);
   expect_status(st, OMNIMETER_OK, NULL, "open sim-paper-2024.json");
   if (!s) return;
-  for (i = 0; i < 3; ++i) {
+  clock_gettime(CLOCK_MONOTONIC, &t0);
+  for (i = 0; i < n; ++i) {
     p.struct_size = sizeof p;
     st = api.measure_point(s, &p);
     expect_status(st, OMNIMETER_OK, s, "measure on the simulated rig");
@@ -277,7 +281,19 @@ static void test_sim_rig(const char* share) {
           p.xyz_mm[1], p.xyz_mm[2], p.cov_mm2[0]);
     CHECK(p.dots_used == 49, "dots_used %d", p.dots_used);
     CHECK(p.cov_mm2[0] > 0 && p.cov_mm2[0] < 0.01, "var_x %g mm^2", p.cov_mm2[0]);
+    sum_d2 += mahalanobis2(&p, truth_mm);
+    for (j = 0; j < 3; ++j) {
+      sum_e2 += (p.xyz_mm[j] - truth_mm[j]) * (p.xyz_mm[j] - truth_mm[j]);
+      sum_var += p.cov_mm2[4 * j];
+    }
   }
+  clock_gettime(CLOCK_MONOTONIC, &t1);
+  /* The figures of the report: error against the truth and the covariance's own prediction. */
+  printf(
+      "sim-paper-2024 via the C ABI: %d points, rms 3-D error %.4f mm, predicted %.4f mm, "
+      "mean e'S^-1e %.2f (chi2(3): 3), %.0f ms per measurement\n",
+      n, sqrt(sum_e2 / n), sqrt(sum_var / n), sum_d2 / n,
+      ((t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) * 1e-6) / n);
   st = api.aim(s, away_mm);
   expect_status(st, OMNIMETER_OK, s, "aim the rig away from its target");
   p.struct_size = sizeof p;

@@ -2,10 +2,12 @@
 // (tests/plugin/data/fake-session.json: target at (100, -50, 2000) mm, σ = 0.03 mm).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <regex>
 
 #include "plugin/ippdme/engine.hpp"
+#include "plugin/session/rig_instrument.hpp"
 
 using namespace omni::ippdme;
 using Lines = std::vector<std::string>;
@@ -308,4 +310,35 @@ TEST_CASE("engine: AbortE aborts pending transactions and requires ClearAllError
         R"(00054 ! Error(2, 0514, "Get", "Use ClearAllErrors to continue"))");
   h.ok("00055 ClearAllErrors()");
   CHECK(h.run("00056 Get(X())")[1] == "00056 # X(0)");
+}
+
+TEST_CASE("engine: PtMeas on the simulated paper-2024 rig measures the rendered target") {
+  const char* share = std::getenv("OMNI_SHARE_DIR");
+  REQUIRE(share != nullptr);
+  auto session = omni::open_session(std::string(share) + "/sessions/sim-paper-2024.json");
+  const Eigen::Vector3d truth_mm = omni::rig_truth_in_ref(session->instrument()) * 1e3;
+  Lines out;
+  Engine engine(*session, [&](const std::string& l) { out.push_back(l); });
+  for (const char* l :
+       {"00001 StartSession()", "00002 Home()", "00003 OnPtMeasReport(X(), Y(), Z(), OM.Cov())"}) {
+    engine.feed(l);
+  }
+  out.clear();
+  char cmd[160];
+  std::snprintf(cmd, sizeof cmd, "00004 PtMeas(X(%.4f), Y(%.4f), Z(%.4f))", truth_mm.x(),
+                truth_mm.y(), truth_mm.z());
+  engine.feed(cmd);
+  REQUIRE(out.size() == 3);
+  const Eigen::Vector3d x(values_of(out[1], "X")[0], values_of(out[1], "Y")[0],
+                          values_of(out[1], "Z")[0]);
+  const std::vector<double> c = values_of(out[1], "OM.Cov");
+  const Eigen::Matrix3d cov =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(c.data());
+  const Eigen::Vector3d e = x - truth_mm;
+  INFO(out[1]);
+  CHECK(e.dot(cov.inverse() * e) < 16.27);  // χ²(3), 99.9 %
+  // A nominal point 90° away: the target is not in view there.
+  out.clear();
+  engine.feed("00005 PtMeas(X(2000), Y(0), Z(0))");
+  CHECK(out[1] == R"(00005 ! Error(2, 1006, "PtMeas", "Surface not found"))");
 }
