@@ -13,7 +13,7 @@ omni_add_test(drivers_transport_test
   SOURCES transport_test.cpp
   LINK omni::drivers_transport)
 omni_add_test(drivers_device_test
-  SOURCES ptu_stage_test.cpp pelco_stage_test.cpp stage_uri_test.cpp
+  SOURCES ptu_stage_test.cpp ptu_stage_fake_test.cpp pelco_stage_test.cpp stage_uri_test.cpp
   LINK omni::drivers omni::emulators)
 if(TARGET omnimeter)
   omni_add_test(drivers_cli_test
