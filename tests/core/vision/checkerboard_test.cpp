@@ -2,8 +2,8 @@
 // board at ≈ 1 m), against the true projected corners and the true pose.
 #include <catch2/catch.hpp>
 
-#include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "core/common/error.hpp"
 #include "core/sim/render.hpp"
@@ -15,6 +15,12 @@ using namespace omni;
 using namespace omni::vision;
 
 namespace {
+
+double cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 Rigid3d board_view(const Checkerboard& b, double z, double tilt, double axis, double spin) {
   const Eigen::Vector3d centre(0.5 * (b.inner_cols - 1) * b.square_m,
@@ -58,14 +64,13 @@ TEST_CASE("checkerboard corners ordered and sub-pixel, board pose close to truth
     INFO("z " << cs.z << " tilt " << cs.tilt << " spin " << cs.spin);
     const Rigid3d T = board_view(b, cs.z, cs.tilt * d2r, cs.axis * d2r, cs.spin * d2r);
     const auto img = sim::render(cam, test::kPaperWidth, test::kPaperHeight, {{T, b}}, {}, ++seed);
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpu_ms();
     const BoardObservation o = detect_checkerboard(img, cam, b);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms = cpu_ms() - t0;
     double worst = 0;
     const double rms = corner_rms(o, cam, b, T, worst);
     WARN("board z " << cs.z << " tilt " << cs.tilt << ": corner rms " << rms << " px, worst "
-                    << worst << " px, cold " << ms << " ms");
+                    << worst << " px, cold " << ms << " ms (thread CPU)");
     CHECK(worst < 0.5);  // every corner is the right one (squares are > 100 px)
     CHECK(rms < 0.1);
     CHECK(o.reprojection_rms_px < 0.1);
@@ -87,11 +92,10 @@ TEST_CASE("checkerboard fast path from the previous corners", "[board][fast]") {
   // 1° turn: corners move by up to ~15 px, well within a third of a 180 px square.
   const Rigid3d T1 = board_view(b, 1.0, 0.5, 0.3, 0.1 + 0.0175);
   const auto img1 = sim::render(cam, test::kPaperWidth, test::kPaperHeight, {{T1, b}}, {}, 4);
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = cpu_ms();
   const BoardObservation o1 = detect_checkerboard(img1, cam, b, {}, &o0.corners_px);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  WARN("checkerboard fast path " << ms << " ms");
+  const double ms = cpu_ms() - t0;
+  WARN("checkerboard fast path " << ms << " ms (thread CPU)");
   CHECK(o1.fast_path);
   double worst = 0;
   CHECK(corner_rms(o1, cam, b, T1, worst) < 0.1);
