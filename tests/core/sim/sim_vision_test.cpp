@@ -10,6 +10,7 @@
 #include "core/io/sequence.hpp"
 #include "core/sim/experiments.hpp"
 #include "core/sim/render.hpp"
+#include "core/vision/checkerboard_detect.hpp"
 #include "core/vision/dot_detector.hpp"
 
 namespace fs = std::filesystem;
@@ -56,4 +57,43 @@ TEST_CASE("recorded T2, R29 and V7 frames are detected as the truth says", "[sim
     }
     fs::remove_all(dir);
   }
+}
+
+TEST_CASE("recorded calib-outside frames: the board is found where the truth puts it",
+          "[sim][vision]") {
+  const omni::sim::Rig rig = omni::sim::load_default_rig();
+  const std::string dir =
+      (fs::temp_directory_path() / ("omni_simvis_outside" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  omni::sim::RunOptions o;
+  o.plan.experiment = "calib-outside";
+  o.plan.seed = 9;
+  o.plan.step_deg = 45;  // 8 pan and 8 tilt positions: every aux camera, obliquities up to 55°
+  o.out_dir = dir;
+  omni::sim::run_experiment(rig, o);
+  const omni::io::Sequence seq = omni::io::read_sequence(dir);
+  int boards = 0;
+  for (const omni::io::SequenceFrame& f : seq.frames) {
+    if (f.tag == "link") continue;
+    INFO("frame " << f.index << " " << f.camera << " " << f.tag);
+    const omni::sim::SimCamera& cam = rig.camera(f.camera);
+    vpImage<unsigned char> img;
+    vpImageIo::read(img, seq.path_of(f.image));
+    const omni::vision::BoardObservation obs =
+        omni::vision::detect_checkerboard(img, cam.intrinsics, rig.board);
+    const omni::Rigid3d& truth = f.truth->objects.at(0).cam_from_object;
+    const auto corners = rig.board.corners_in_board();
+    REQUIRE(obs.corners_px.size() == corners.size());
+    double sum2 = 0;
+    for (size_t k = 0; k < corners.size(); ++k) {
+      const vpImagePoint c = omni::sim::project_point(cam.intrinsics, truth * corners[k]);
+      sum2 += (obs.corners_px[k] - Eigen::Vector2d(c.get_u(), c.get_v())).squaredNorm();
+    }
+    const double rms_px = std::sqrt(sum2 / corners.size());
+    INFO("corner rms " << rms_px << " px");
+    CHECK(rms_px < 0.1);  // a wrong order or 180° turn would be off by squares (≈ 100 px)
+    ++boards;
+  }
+  CHECK(boards >= 16);
+  fs::remove_all(dir);
 }
