@@ -25,6 +25,10 @@ omni::cli::RunFn setup(CLI::App& app) {
   app.add_option("--out", *out_csv, "Per-frame points as CSV (mm, deg)");
   app.add_option("--json", *out_json, "Summary as JSON (frames, rate_hz, lock_lost_frames, ...)");
   app.add_option("--seed", req->seed, "Random seed of the simulation");
+  app.add_option("--mode", req->mode,
+                 "Simulation: rendered (images + vision) or point (no images); default: rendered "
+                 "when the session names a rig")
+      ->check(CLI::IsMember({"rendered", "point"}));
   app.add_option("--fps", req->frame_rate_hz, "Camera frame rate [Hz]");
   app.add_option("--start-offset-deg", req->start_pan_offset_deg,
                  "Start this many degrees of pan off the target");

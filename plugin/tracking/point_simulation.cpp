@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include "core/common/error.hpp"
@@ -35,68 +36,23 @@ TwoAxisModel reference_stage_model() {
   return m;
 }
 
-PointSimulationResult run_point_simulation(const Trajectory& trajectory,
-                                           const PointSimulationOptions& o) {
-  if (!(o.frame_rate_hz > 0.0) || !(o.reading_rate_hz > 0.0) || !(o.processing_latency_s >= 0.0)) {
-    throw InvalidArgument("point simulation: frame and reading rates > 0, latency >= 0");
-  }
-  o.intrinsics.Check();
-  const double duration = o.duration_s > 0.0 ? o.duration_s : trajectory.duration_s();
-  const DotTarget& target = o.target;
+ObserveFn point_observer(const PointSimulationOptions& o) {
+  auto rng = std::make_shared<std::mt19937>(o.seed);
+  const DotTarget target = o.target;
   const Eigen::Vector3d centre_in_target((target.cols - 1) * target.pitch_m / 2.0,
                                          (target.rows - 1) * target.pitch_m / 2.0, 0.0);
   const std::vector<Eigen::Vector3d> corners = board_corners(target);
-
-  // Start aimed at the target (principal ray through its centre), plus the requested offset.
-  const Eigen::Vector3d c0 = trajectory.centre_at(0.0);
-  const auto aim = o.truth.aim(c0, Eigen::Vector3d::UnitZ(), 0.0, 0.0, o.stage.limits);
-  if (!aim) throw InvalidArgument("point simulation: the start position cannot be aimed at");
-  const double pan0 = o.truth.encoder1.reading_from_true(aim->pan_rad) + o.start_pan_offset_rad;
-  const double tilt0 = o.truth.encoder2.reading_from_true(aim->tilt_rad) + o.start_tilt_offset_rad;
-
-  KinematicStage stage(o.truth, o.stage, pan0, tilt0);
-  TrackingLoop loop(o.calibrated, o.intrinsics, o.stage.limits, o.tracking);
-  std::mt19937 rng(o.seed);
-  std::normal_distribution<double> n01(0.0, 1.0);
-
-  const double reading_dt = 1.0 / o.reading_rate_hz;
-  double next_reading = 0.0;
-  auto advance = [&](double t) {
-    while (next_reading <= t) {
-      stage.advance_to(next_reading);
-      loop.add_reading(stage.read());
-      next_reading += reading_dt;
-    }
-    stage.advance_to(t);
-  };
-
-  PointSimulationResult out;
-  out.summary.mode = "point";
-  out.summary.frame_rate_hz = o.frame_rate_hz;
-  out.summary.duration_s = duration;
-  double loop_wall_s = 0.0;
-  advance(0.0);
-  const int frames = static_cast<int>(std::floor(duration * o.frame_rate_hz));
-  for (int k = 1; k <= frames; ++k) {
-    const double t_cam = k / o.frame_rate_hz;
-    const double t_exp = t_cam + o.true_time_offset_s;  // stage clock
-    advance(t_exp);
-    const Rigid3d ref_from_cam = o.truth.ref_from_cam(stage.pan_true(), stage.tilt_true());
-    const Rigid3d ref_from_target = trajectory.ref_from_target(t_exp, centre_in_target);
-    const Rigid3d cam_from_target = ref_from_cam.inverse() * ref_from_target;
-    FrameRecord rec;
-    rec.p_true_in_ref = ref_from_target * target.reference_point_in_target;
-    rec.pan_true_rad = stage.pan_true();
-    rec.tilt_true_rad = stage.tilt_true();
-
+  return [o, rng, target, centre_in_target, corners](const FrameTruth& truth, double& vision_s) {
     const auto wall0 = std::chrono::steady_clock::now();
+    std::normal_distribution<double> n01(0.0, 1.0);
+    const Rigid3d cam_from_target = truth.ref_from_cam.inverse() * truth.ref_from_target;
     Observation obs;
-    obs.frame_id = k;
-    obs.exposure_time_s = t_cam;
+    obs.frame_id = truth.frame;
+    obs.exposure_time_s = truth.t_cam_s;
     // Visibility: in front, not occluded, not too oblique, every board corner inside the image.
     const Eigen::Vector3d normal_in_cam = cam_from_target.linear().col(2);
     const Eigen::Vector3d centre_in_cam = cam_from_target * centre_in_target;
-    obs.visible = !trajectory.occluded(t_exp);
+    obs.visible = !truth.occluded;
     if (!obs.visible) obs.why_not = "occluded";
     if (obs.visible && std::acos(std::clamp(normal_in_cam.dot(centre_in_cam.normalized()), -1.0,
                                             1.0)) > o.max_obliquity_rad) {
@@ -119,22 +75,86 @@ PointSimulationResult run_point_simulation(const Trajectory& trajectory,
     if (obs.visible) {
       // The same pose error moves both points alike: draw one offset for the board.
       const Eigen::Vector3d dir = centre_in_cam.normalized();
-      Eigen::Vector3d noise(n01(rng), n01(rng), n01(rng));
+      Eigen::Vector3d noise(n01(*rng), n01(*rng), n01(*rng));
       noise *= o.lateral_sigma_m;
       noise += dir * (dir.dot(noise) * (o.depth_sigma_m / o.lateral_sigma_m - 1.0));
       obs.feature_in_cam = centre_in_cam + noise;
       obs.reference_in_cam = cam_from_target * target.reference_point_in_target + noise;
       obs.feature_px = servo::project(o.intrinsics, centre_in_cam) +
-                       o.pixel_sigma_px * Eigen::Vector2d(n01(rng), n01(rng));
+                       o.pixel_sigma_px * Eigen::Vector2d(n01(*rng), n01(*rng));
     }
-    const auto wall1 = std::chrono::steady_clock::now();
-    loop_wall_s += std::chrono::duration<double>(wall1 - wall0).count();
+    vision_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return obs;
+  };
+}
 
-    advance(t_exp + o.processing_latency_s);
-    const auto wall2 = std::chrono::steady_clock::now();
+PointSimulationResult run_point_simulation(const Trajectory& trajectory,
+                                           const PointSimulationOptions& options) {
+  return run_closed_loop(trajectory, options, point_observer(options), "point");
+}
+
+PointSimulationResult run_closed_loop(const Trajectory& trajectory, const PointSimulationOptions& o,
+                                      const ObserveFn& observe, const std::string& mode) {
+  if (!(o.frame_rate_hz > 0.0) || !(o.reading_rate_hz > 0.0) || !(o.processing_latency_s >= 0.0)) {
+    throw InvalidArgument("closed loop: frame and reading rates > 0, latency >= 0");
+  }
+  o.intrinsics.Check();
+  const double duration = o.duration_s > 0.0 ? o.duration_s : trajectory.duration_s();
+  const DotTarget& target = o.target;
+  const Eigen::Vector3d centre_in_target((target.cols - 1) * target.pitch_m / 2.0,
+                                         (target.rows - 1) * target.pitch_m / 2.0, 0.0);
+
+  // Start aimed at the target (principal ray through its centre), plus the requested offset.
+  const Eigen::Vector3d c0 = trajectory.centre_at(0.0);
+  const auto aim = o.truth.aim(c0, Eigen::Vector3d::UnitZ(), 0.0, 0.0, o.stage.limits);
+  if (!aim) throw InvalidArgument("closed loop: the start position cannot be aimed at");
+  const double pan0 = o.truth.encoder1.reading_from_true(aim->pan_rad) + o.start_pan_offset_rad;
+  const double tilt0 = o.truth.encoder2.reading_from_true(aim->tilt_rad) + o.start_tilt_offset_rad;
+
+  KinematicStage stage(o.truth, o.stage, pan0, tilt0);
+  TrackingLoop loop(o.calibrated, o.intrinsics, o.stage.limits, o.tracking);
+
+  const double reading_dt = 1.0 / o.reading_rate_hz;
+  double next_reading = 0.0;
+  auto advance = [&](double t) {
+    while (next_reading <= t) {
+      stage.advance_to(next_reading);
+      loop.add_reading(stage.read());
+      next_reading += reading_dt;
+    }
+    stage.advance_to(t);
+  };
+
+  PointSimulationResult out;
+  out.summary.mode = mode;
+  out.summary.frame_rate_hz = o.frame_rate_hz;
+  out.summary.duration_s = duration;
+  double loop_wall_s = 0.0;
+  advance(0.0);
+  const int frames = static_cast<int>(std::floor(duration * o.frame_rate_hz));
+  for (int k = 1; k <= frames; ++k) {
+    FrameTruth truth;
+    truth.frame = k;
+    truth.t_cam_s = k / o.frame_rate_hz;
+    truth.t_stage_s = truth.t_cam_s + o.true_time_offset_s;
+    advance(truth.t_stage_s);
+    truth.ref_from_cam = o.truth.ref_from_cam(stage.pan_true(), stage.tilt_true());
+    truth.ref_from_target = trajectory.ref_from_target(truth.t_stage_s, centre_in_target);
+    truth.occluded = trajectory.occluded(truth.t_stage_s);
+    FrameRecord rec;
+    rec.p_true_in_ref = truth.ref_from_target * target.reference_point_in_target;
+    rec.pan_true_rad = stage.pan_true();
+    rec.tilt_true_rad = stage.tilt_true();
+
+    double vision_s = 0.0;
+    const Observation obs = observe(truth, vision_s);
+    loop_wall_s += vision_s;
+
+    advance(truth.t_stage_s + o.processing_latency_s);
+    const auto wall0 = std::chrono::steady_clock::now();
     rec.result = loop.on_frame(obs, stage.now_s());
     stage.command(rec.result.command.pan_rad_s, rec.result.command.tilt_rad_s);
-    loop_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall2).count();
+    loop_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     if (rec.result.measured) rec.abs_err_m = (rec.result.p_in_ref - rec.p_true_in_ref).norm();
     out.records.push_back(rec);
   }

@@ -14,6 +14,8 @@
 // plus Gaussian noise (lateral σ and depth σ, a stand-in for the pose's covariance).
 #pragma once
 
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "core/vision/target.hpp"
@@ -51,8 +53,29 @@ struct PointSimulationResult {
   std::vector<FrameRecord> records;
 };
 
-/// Runs the closed loop over the trajectory. Throws InvalidArgument on bad options and
-/// OutOfReach-like InvalidArgument if the start cannot be aimed within the limits.
+/// The truth at one frame's exposure, handed to an observer.
+struct FrameTruth {
+  int frame = 0;
+  double t_cam_s = 0, t_stage_s = 0;
+  Rigid3d ref_from_cam = Rigid3d::Identity();     ///< at the TRUE angles at exposure
+  Rigid3d ref_from_target = Rigid3d::Identity();  ///< the target's true pose
+  bool occluded = false;
+};
+
+/// Makes the observation of a frame; sets `vision_s` to the wall time its vision part took (what
+/// a real camera pipeline would spend; rendering excluded).
+using ObserveFn = std::function<Observation(const FrameTruth&, double& vision_s)>;
+
+/// The closed loop over the trajectory with any observer. `mode` names it in the summary.
+/// Throws InvalidArgument on bad options or if the start cannot be aimed within the limits.
+PointSimulationResult run_closed_loop(const Trajectory& trajectory,
+                                      const PointSimulationOptions& options,
+                                      const ObserveFn& observe, const std::string& mode);
+
+/// The point-level observer described in the file comment.
+ObserveFn point_observer(const PointSimulationOptions& options);
+
+/// run_closed_loop with point_observer, mode "point".
 PointSimulationResult run_point_simulation(const Trajectory& trajectory,
                                            const PointSimulationOptions& options);
 

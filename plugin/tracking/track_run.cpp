@@ -1,9 +1,12 @@
 #include "plugin/tracking/track_run.hpp"
 
 #include <cmath>
+#include <filesystem>
+#include <optional>
 
 #include "core/common/error.hpp"
 #include "core/io/json_file.hpp"
+#include "plugin/tracking/rendered_simulation.hpp"
 
 namespace omni::tracking {
 
@@ -55,7 +58,23 @@ PointSimulationResult run_track(const TrackRequest& r) {
       r.trajectory_path.empty() ? Trajectory::stationary(Eigen::Vector3d(0.0, 0.1, 2.0),
                                                          r.duration_s > 0.0 ? r.duration_s : 10.0)
                                 : Trajectory::load(r.trajectory_path);
-  PointSimulationOptions o = default_point_simulation();
+  std::string rig_path;
+  if (session.has(session.root(), "rig")) {
+    rig_path = session.string(session.root(), "rig");
+    if (!rig_path.empty() && rig_path.front() != '/') {
+      rig_path = std::filesystem::path(r.session_path).parent_path().append(rig_path).string();
+    }
+  }
+  const std::string mode = r.mode.empty() ? (rig_path.empty() ? "point" : "rendered") : r.mode;
+  if (mode != "point" && mode != "rendered") {
+    throw InvalidArgument("track: mode must be \"point\" or \"rendered\", got \"" + mode + "\"");
+  }
+  if (mode == "rendered" && rig_path.empty()) {
+    session.fail("rig", "the rendered loop needs the session to name a rig file");
+  }
+  std::optional<sim::Rig> rig;
+  if (!rig_path.empty()) rig = sim::load_rig(rig_path);
+  PointSimulationOptions o = rig ? options_from_rig(*rig) : default_point_simulation();
   o.duration_s = r.duration_s;
   o.seed = r.seed;
   o.stage.seed = r.seed;
@@ -64,6 +83,7 @@ PointSimulationResult run_track(const TrackRequest& r) {
   o.start_tilt_offset_rad = r.start_tilt_offset_deg * kDeg;
   o.true_time_offset_s = r.true_time_offset_ms * 1e-3;
   o.tracking.angles.time_offset_s = r.assumed_time_offset_ms * 1e-3;
+  if (mode == "rendered") return run_rendered_simulation(trajectory, *rig, o);
   return run_point_simulation(trajectory, o);
 }
 

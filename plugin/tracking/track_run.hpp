@@ -2,9 +2,9 @@
 //
 // A session file (format "omnimeter.session", docs/plugin.md) chooses the devices. With a
 // simulated camera ("camera": "sim") the run is a closed-loop simulation reported against the
-// truth; today that is the point-level simulation (point_simulation.hpp) on the reference-like
-// stage model; live devices and the rendered loop are not wired yet (docs/tracking.md "Status")
-// and are refused with a DeviceError saying so.
+// truth: on rendered images of the session's rig (rendered_simulation.hpp), or at point level
+// (point_simulation.hpp; the reference-like stage model when the session names no rig). Live
+// devices are not wired yet (docs/tracking.md "Status") and are refused with a DeviceError.
 #pragma once
 
 #include <string>
@@ -23,6 +23,9 @@ struct TrackRequest {
   double true_time_offset_ms = 0;     ///< simulated camera→stage clock offset
   double assumed_time_offset_ms = 0;  ///< what the loop is told (AngleHistory's offset)
   double frame_rate_hz = 30;
+  /// "rendered" (images of the session's rig, vision on pixels), "point" (projection of the true
+  /// model, no images), or "" (rendered when the session names a rig, else point).
+  std::string mode;
   void Check() const;
 };
 

@@ -6,4 +6,8 @@ if(TARGET omni_tracking)
   omni_add_test(tracking_loop_test
     SOURCES tracking_loop_test.cpp
     LINK omni::tracking)
+  omni_add_test(tracking_rendered_test
+    SOURCES rendered_loop_test.cpp
+    LINK omni::tracking
+    LABELS slow)
 endif()

@@ -1,0 +1,82 @@
+#include "plugin/tracking/rendered_simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+
+#include "core/common/error.hpp"
+#include "core/sim/render.hpp"
+#include "core/vision/dot_tracker.hpp"
+
+namespace omni::tracking {
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+}
+
+PointSimulationOptions options_from_rig(const sim::Rig& rig) {
+  PointSimulationOptions o;
+  o.truth = rig.stage;
+  o.calibrated = rig.stage;
+  const vpCameraParameters& cam = rig.main.intrinsics;
+  o.intrinsics = {cam.get_px(), cam.get_py(), cam.get_u0(), cam.get_v0()};
+  o.width_px = static_cast<int>(rig.main.width_px);
+  o.height_px = static_cast<int>(rig.main.height_px);
+  o.target = rig.target;
+  o.stage.reading_sigma_rad = rig.pan_noise.sigma_rad;
+  o.stage.quantum_rad = rig.pan_noise.resolution_rad;
+  o.stage.limits = rig.limits;
+  o.stage.limits.tilt_min = std::max(o.stage.limits.tilt_min, -60 * kDeg);
+  o.stage.limits.tilt_max = std::min(o.stage.limits.tilt_max, 60 * kDeg);
+  o.stage.max_rate_rad_s = 1.0;
+  o.stage.max_accel_rad_s2 = 4.0;
+  o.tracking.servo.max_pan_rate_rad_s = 1.0;
+  o.tracking.servo.max_tilt_rate_rad_s = 1.0;
+  o.tracking.goal_px = Eigen::Vector2d(o.intrinsics.u0, o.intrinsics.v0);
+  o.seed = static_cast<unsigned>(rig.seed);
+  return o;
+}
+
+ObserveFn rendered_observer(const sim::Rig& rig, const PointSimulationOptions& o) {
+  auto tracker = std::make_shared<vision::DotTracker>(rig.main.intrinsics, rig.target);
+  const vpCameraParameters cam = rig.main.intrinsics;
+  const unsigned width = rig.main.width_px, height = rig.main.height_px;
+  const sim::ImageFormation formation = rig.formation;
+  const DotTarget target = rig.target;
+  const uint64_t seed = rig.seed ^ (static_cast<uint64_t>(o.seed) << 32);
+  const Eigen::Vector3d centre_in_target((target.cols - 1) * target.pitch_m / 2.0,
+                                         (target.rows - 1) * target.pitch_m / 2.0, 0.0);
+  return [tracker, cam, width, height, formation, target, seed, centre_in_target](
+             const FrameTruth& truth, double& vision_s) {
+    std::vector<sim::PlanarObject> objects;
+    if (!truth.occluded) {
+      objects.push_back({truth.ref_from_cam.inverse() * truth.ref_from_target, target});
+    }
+    const vpImage<unsigned char> image = sim::render(cam, width, height, objects, formation,
+                                                     seed + static_cast<uint64_t>(truth.frame));
+    Observation obs;
+    obs.frame_id = truth.frame;
+    obs.exposure_time_s = truth.t_cam_s;
+    const auto wall0 = std::chrono::steady_clock::now();
+    try {
+      const vision::TargetObservation seen = tracker->process(image);
+      obs.visible = true;
+      obs.feature_in_cam = seen.cam_from_target * centre_in_target;
+      obs.reference_in_cam = seen.cam_from_target * target.reference_point_in_target;
+      const vpImagePoint ip = sim::project_point(cam, obs.feature_in_cam);
+      obs.feature_px = Eigen::Vector2d(ip.get_u(), ip.get_v());
+    } catch (const NotVisibleError& e) {
+      obs.visible = false;
+      obs.why_not = e.what();
+    }
+    vision_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return obs;
+  };
+}
+
+PointSimulationResult run_rendered_simulation(const Trajectory& trajectory, const sim::Rig& rig,
+                                              const PointSimulationOptions& options) {
+  return run_closed_loop(trajectory, options, rendered_observer(rig, options), "rendered");
+}
+
+}  // namespace omni::tracking

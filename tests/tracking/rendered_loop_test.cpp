@@ -1,0 +1,50 @@
+// The closed loop on rendered images of the reference rig: the renderer draws the target at the
+// stage's true pose, the vision tracks it on pixels, the loop servos the stage. Judged against the
+// truth (the target's true reference point at exposure), never against the estimator itself.
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <string>
+
+#include "core/sim/rig.hpp"
+#include "plugin/tracking/rendered_simulation.hpp"
+
+using namespace omni;
+using namespace omni::tracking;
+
+namespace {
+std::string share(const std::string& rel) {
+  const char* dir = std::getenv("OMNI_SHARE_DIR");
+  REQUIRE(dir != nullptr);
+  return std::string(dir) + "/" + rel;
+}
+}  // namespace
+
+TEST_CASE("rendered loop: the rail at 100 mm/s is followed and measured", "[tracking][rendered]") {
+  const sim::Rig rig = sim::load_rig(share("rigs/paper-2024.json"));
+  PointSimulationOptions o = options_from_rig(rig);
+  o.duration_s = 2.5;
+  const auto res =
+      run_rendered_simulation(Trajectory::load(share("trajectories/t2-rail-100mms.json")), rig, o);
+  const TrackingSummary& s = res.summary;
+  CHECK(s.mode == "rendered");
+  CHECK(s.frames == 75);
+  CHECK(s.lock_lost_frames == 0);
+  CHECK(s.measured_points == 75);
+  CHECK(s.mean_abs_err_mm <= 0.3);  // the goal
+  CHECK(s.max_pixel_error_settled_px < 2.0);
+  CHECK(s.limit_hits == 0);
+}
+
+TEST_CASE("rendered loop: a jump is lost, searched and re-acquired", "[tracking][rendered]") {
+  const sim::Rig rig = sim::load_rig(share("rigs/paper-2024.json"));
+  PointSimulationOptions o = options_from_rig(rig);
+  o.duration_s = 6.5;
+  const auto res =
+      run_rendered_simulation(Trajectory::load(share("trajectories/jump.json")), rig, o);
+  const TrackingSummary& s = res.summary;
+  CHECK(s.reacquisitions == 1);
+  CHECK(s.max_reacquire_s < 3.0);
+  CHECK(res.records.back().result.state == servo::LockState::kTracking);
+  CHECK(res.records.back().abs_err_m < 0.3e-3);
+  CHECK(s.limit_hits == 0);
+}
