@@ -1,6 +1,7 @@
 # Tracking (issue 7): the servo mathematics (core/servo) and the tracking loop (plugin/tracking).
 omni_add_test(servo_test
   SOURCES servo_law_test.cpp angle_history_test.cpp velocity_filter_test.cpp lock_monitor_test.cpp
+          time_offset_test.cpp
   LINK omni::servo)
 if(TARGET omni_tracking)
   omni_add_test(tracking_loop_test
