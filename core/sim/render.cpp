@@ -17,6 +17,7 @@ namespace {
 struct Camera {
   double px, py, u0, v0, kud;
   bool distorted;
+  double inv_px, inv_py;
   explicit Camera(const vpCameraParameters& cam)
       : px(cam.get_px()),
         py(cam.get_py()),
@@ -24,7 +25,9 @@ struct Camera {
         v0(cam.get_v0()),
         kud(cam.get_projModel() == vpCameraParameters::perspectiveProjWithDistortion ? cam.get_kud()
                                                                                      : 0.0),
-        distorted(kud != 0.0) {}
+        distorted(kud != 0.0),
+        inv_px(1.0 / px),
+        inv_py(1.0 / py) {}
 
   Eigen::Vector2d project(const Eigen::Vector3d& p) const {
     const double x = p.x() / p.z();
@@ -32,30 +35,24 @@ struct Camera {
     const double s = 1.0 + kud * (x * x + y * y);
     return {u0 + px * x * s, v0 + py * y * s};
   }
-  // Exact inverse of project() up to the ray: normalised (x, y) of pixel (u, v). Newton on the
-  // radius r_u + kud·r_u³ = r_d; converges in 3 steps for |kud·r²| ≪ 1 (any real lens).
+  // Exact inverse of project() up to the ray: normalised (x, y) of pixel (u, v). With
+  // a = kud·r_d², the undistorted point is s·(x_d, y_d) where s + a·s³ = 1; the series start
+  // s₀ = 1 − a + 3a² − 12a³ and two Newton steps leave |error| < 1e-15 for |a| < 0.05 (any real
+  // lens inside its image: here a ≤ 0.004). No square root, two divisions.
   void normalise(double u, double v, double& x, double& y) const {
-    const double xd = (u - u0) / px;
-    const double yd = (v - v0) / py;
+    const double xd = (u - u0) * inv_px;
+    const double yd = (v - v0) * inv_py;
     if (!distorted) {
       x = xd;
       y = yd;
       return;
     }
-    const double rd = std::sqrt(xd * xd + yd * yd);
-    if (rd < 1e-12) {
-      x = xd;
-      y = yd;
-      return;
+    const double a = kud * (xd * xd + yd * yd);
+    double s = 1.0 - a + a * a * (3.0 - 12.0 * a);
+    for (int it = 0; it < 2; ++it) {
+      const double s2 = s * s;
+      s -= (s + a * s2 * s - 1.0) / (1.0 + 3.0 * a * s2);
     }
-    double r = rd;
-    for (int it = 0; it < 4; ++it) {
-      const double f = r + kud * r * r * r - rd;
-      const double df = 1.0 + 3.0 * kud * r * r;
-      if (df <= 0.0) break;
-      r -= f / df;
-    }
-    const double s = r / rd;
     x = xd * s;
     y = yd * s;
   }
@@ -225,113 +222,179 @@ struct Canvas {
   float& at(int u, int v) { return px[(v - box.y0) * stride + (u - box.x0)]; }
 };
 
-void paint_dots(const DotTarget& t, const PlaneMap& map, const Rect& board, double near,
-                const ImageFormation& f, const Box& b, Canvas& canvas) {
-  const double inv_pitch = 1.0 / t.pitch_m;
-  for (int v = b.y0; v <= b.y1; ++v) {
-    for (int u = b.x0; u <= b.x1; ++u) {
-      double bx, by;
-      if (!map(u, v, bx, by)) continue;
-      if (board.inside(bx, by) < -near) continue;
-      const double alpha = board.cover(map, u, v, bx, by, near);
-      if (alpha <= 0.0) continue;
-      const int c = std::clamp(static_cast<int>(std::lround(bx * inv_pitch)), 0, t.cols - 1);
-      const int r = std::clamp(static_cast<int>(std::lround(by * inv_pitch)), 0, t.rows - 1);
-      const double ex = bx - c * t.pitch_m;
-      const double ey = by - r * t.pitch_m;
-      const double dist = std::sqrt(ex * ex + ey * ey);
-      const double d = 0.5 * t.diameter_m(r, c) - dist;  // > 0 inside the dot
-      double dark = d > near ? 1.0 : 0.0;
-      if (std::abs(d) <= near) {
-        Eigen::Matrix2d k;
-        if (dist > 0.0 && map.jacobian(u, v, k)) {
-          dark = edge_coverage(k, ex / dist, ey / dist, d);
-        } else {
-          dark = d > 0.0 ? 1.0 : 0.0;
-        }
+// Shaders: for a pixel (u, v) whose centre maps to (bx, by) on the object plane, the object's
+// coverage `alpha` and grey `colour`; and a conservative distance [m] from (bx, by) to the nearest
+// edge of the pattern or outline (used to fill whole tiles that no edge crosses).
+
+struct DotShader {
+  const DotTarget& t;
+  const PlaneMap& map;
+  Rect board;
+  double near;
+  const ImageFormation& f;
+  bool shade(int u, int v, double bx, double by, double& alpha, double& colour) const {
+    if (board.inside(bx, by) < -near) return false;
+    alpha = board.cover(map, u, v, bx, by, near);
+    if (alpha <= 0.0) return false;
+    const int c = std::clamp(static_cast<int>(std::lround(bx / t.pitch_m)), 0, t.cols - 1);
+    const int r = std::clamp(static_cast<int>(std::lround(by / t.pitch_m)), 0, t.rows - 1);
+    const double ex = bx - c * t.pitch_m;
+    const double ey = by - r * t.pitch_m;
+    const double dist = std::sqrt(ex * ex + ey * ey);
+    const double d = 0.5 * t.diameter_m(r, c) - dist;  // > 0 inside the dot
+    double dark = d > near ? 1.0 : 0.0;
+    if (std::abs(d) <= near) {
+      Eigen::Matrix2d k;
+      if (dist > 0.0 && map.jacobian(u, v, k)) {
+        dark = edge_coverage(k, ex / dist, ey / dist, d);
+      } else {
+        dark = d > 0.0 ? 1.0 : 0.0;
       }
-      const double colour = f.white - (f.white - f.black) * dark;
-      float& p = canvas.at(u, v);
-      p = static_cast<float>(p * (1.0 - alpha) + alpha * colour);
     }
+    colour = f.white - (f.white - f.black) * dark;
+    return true;
   }
-}
+  double edge_distance(double bx, double by) const {
+    double d = std::abs(board.inside(bx, by));
+    const int c0 = static_cast<int>(std::lround(bx / t.pitch_m));
+    const int r0 = static_cast<int>(std::lround(by / t.pitch_m));
+    for (int r = std::max(0, r0 - 1); r <= std::min(t.rows - 1, r0 + 1); ++r)
+      for (int c = std::max(0, c0 - 1); c <= std::min(t.cols - 1, c0 + 1); ++c)
+        d = std::min(d, std::abs(std::hypot(bx - c * t.pitch_m, by - r * t.pitch_m) -
+                                 0.5 * t.diameter_m(r, c)));
+    return d;
+  }
+};
 
 bool is_black_square(const Checkerboard& cb, int ix, int iy) {
   if (ix < -1 || iy < -1 || ix > cb.inner_cols - 1 || iy > cb.inner_rows - 1) return false;
   return ((ix + iy) & 1) == 0;
 }
 
-void paint_checkerboard(const Checkerboard& cb, const PlaneMap& map, const Rect& board, double near,
-                        const ImageFormation& f, const Box& b, Canvas& canvas) {
-  const double s = cb.square_m;
-  for (int v = b.y0; v <= b.y1; ++v) {
-    for (int u = b.x0; u <= b.x1; ++u) {
-      double bx, by;
-      if (!map(u, v, bx, by)) continue;
-      if (board.inside(bx, by) < -near) continue;
-      const double alpha = board.cover(map, u, v, bx, by, near);
-      if (alpha <= 0.0) continue;
-      const int ix = static_cast<int>(std::floor(bx / s));
-      const int iy = static_cast<int>(std::floor(by / s));
-      const double fx = bx - ix * s;
-      const double fy = by - iy * s;
-      // Nearest grid line in x and y: distance (positive, the centre's side) and neighbour cell.
-      const double dx = std::min(fx, s - fx);
-      const double dy = std::min(fy, s - fy);
-      const int nx = fx < 0.5 * s ? ix - 1 : ix + 1;
-      const int ny = fy < 0.5 * s ? iy - 1 : iy + 1;
-      double cx = 1.0, cy = 1.0;
-      if (dx <= near || dy <= near) {
-        Eigen::Matrix2d k;
-        if (map.jacobian(u, v, k)) {
-          if (dx <= near) cx = edge_coverage(k, 1.0, 0.0, dx);
-          if (dy <= near) cy = edge_coverage(k, 0.0, 1.0, dy);
-        }
+struct CheckerShader {
+  const Checkerboard& cb;
+  const PlaneMap& map;
+  Rect board;
+  double near;
+  const ImageFormation& f;
+  bool shade(int u, int v, double bx, double by, double& alpha, double& colour) const {
+    if (board.inside(bx, by) < -near) return false;
+    alpha = board.cover(map, u, v, bx, by, near);
+    if (alpha <= 0.0) return false;
+    const double s = cb.square_m;
+    const int ix = static_cast<int>(std::floor(bx / s));
+    const int iy = static_cast<int>(std::floor(by / s));
+    const double fx = bx - ix * s;
+    const double fy = by - iy * s;
+    // Nearest grid line in x and y: distance (positive, the centre's side) and neighbour cell.
+    const double dx = std::min(fx, s - fx);
+    const double dy = std::min(fy, s - fy);
+    const int nx = fx < 0.5 * s ? ix - 1 : ix + 1;
+    const int ny = fy < 0.5 * s ? iy - 1 : iy + 1;
+    double cx = 1.0, cy = 1.0;
+    if (dx <= near || dy <= near) {
+      Eigen::Matrix2d k;
+      if (map.jacobian(u, v, k)) {
+        if (dx <= near) cx = edge_coverage(k, 1.0, 0.0, dx);
+        if (dy <= near) cy = edge_coverage(k, 0.0, 1.0, dy);
       }
-      const double dark = cx * cy * is_black_square(cb, ix, iy) +
-                          (1.0 - cx) * cy * is_black_square(cb, nx, iy) +
-                          cx * (1.0 - cy) * is_black_square(cb, ix, ny) +
-                          (1.0 - cx) * (1.0 - cy) * is_black_square(cb, nx, ny);
-      const double colour = f.white - (f.white - f.black) * dark;
-      float& p = canvas.at(u, v);
-      p = static_cast<float>(p * (1.0 - alpha) + alpha * colour);
     }
+    const double dark = cx * cy * is_black_square(cb, ix, iy) +
+                        (1.0 - cx) * cy * is_black_square(cb, nx, iy) +
+                        cx * (1.0 - cy) * is_black_square(cb, ix, ny) +
+                        (1.0 - cx) * (1.0 - cy) * is_black_square(cb, nx, ny);
+    colour = f.white - (f.white - f.black) * dark;
+    return true;
   }
-}
+  double edge_distance(double bx, double by) const {
+    const double s = cb.square_m;
+    const double fx = bx - std::floor(bx / s) * s;
+    const double fy = by - std::floor(by / s) * s;
+    return std::min({std::abs(board.inside(bx, by)), fx, s - fx, fy, s - fy});
+  }
+};
 
-void paint_patch(const FlatPatch& patch, const PlaneMap& map, const Rect& rect, double near,
-                 const Box& b, Canvas& canvas) {
-  const double a = 0.5 * patch.width_m;
-  const double c = 0.5 * patch.height_m;
-  for (int v = b.y0; v <= b.y1; ++v) {
-    for (int u = b.x0; u <= b.x1; ++u) {
-      double bx, by;
-      if (!map(u, v, bx, by)) continue;
-      double alpha;
-      if (!patch.elliptic) {
-        if (rect.inside(bx, by) < -near) continue;
-        alpha = rect.cover(map, u, v, bx, by, near);
-      } else {
-        // Signed distance to the ellipse, first order: (1 − g)/|∇g|, g = √((x/a)² + (y/c)²).
-        const double g = std::sqrt((bx / a) * (bx / a) + (by / c) * (by / c));
-        if (g < 1e-12) {
-          alpha = 1.0;
-        } else {
-          const double gx = bx / (a * a * g);
-          const double gy = by / (c * c * g);
-          const double gn = std::sqrt(gx * gx + gy * gy);
-          const double d = (1.0 - g) / gn;
-          if (d < -near) continue;
-          alpha = d > near ? 1.0 : 0.0;
-          Eigen::Matrix2d k;
-          if (std::abs(d) <= near && map.jacobian(u, v, k))
-            alpha = edge_coverage(k, gx / gn, gy / gn, d);
-        }
+struct PatchShader {
+  const FlatPatch& patch;
+  const PlaneMap& map;
+  Rect rect;
+  double near;
+  bool shade(int u, int v, double bx, double by, double& alpha, double& colour) const {
+    colour = patch.grey;
+    if (!patch.elliptic) {
+      if (rect.inside(bx, by) < -near) return false;
+      alpha = rect.cover(map, u, v, bx, by, near);
+      return alpha > 0.0;
+    }
+    // Signed distance to the ellipse, first order: (1 − g)/|∇g|, g = √((x/a)² + (y/c)²).
+    const double a = 0.5 * patch.width_m, c = 0.5 * patch.height_m;
+    const double g = std::sqrt((bx / a) * (bx / a) + (by / c) * (by / c));
+    if (g < 1e-12) {
+      alpha = 1.0;
+      return true;
+    }
+    const double gx = bx / (a * a * g);
+    const double gy = by / (c * c * g);
+    const double gn = std::sqrt(gx * gx + gy * gy);
+    const double d = (1.0 - g) / gn;
+    if (d < -near) return false;
+    alpha = d > near ? 1.0 : 0.0;
+    Eigen::Matrix2d k;
+    if (std::abs(d) <= near && map.jacobian(u, v, k)) alpha = edge_coverage(k, gx / gn, gy / gn, d);
+    return alpha > 0.0;
+  }
+  double edge_distance(double bx, double by) const {
+    if (!patch.elliptic) return std::abs(rect.inside(bx, by));
+    // The first-order ellipse distance underestimates far from the rim only by a bounded factor
+    // (semi-axis ratio); divide by it to stay conservative.
+    const double a = 0.5 * patch.width_m, c = 0.5 * patch.height_m;
+    const double g = std::sqrt((bx / a) * (bx / a) + (by / c) * (by / c));
+    return std::abs(g - 1.0) * std::min(a, c) / std::max(1.0, std::max(a, c) / std::min(a, c));
+  }
+};
+
+// Paints one object. The box is walked in 8×8 tiles: a tile whose centre lies farther from every
+// edge than the tile's own extent on the plane (+ the anti-aliasing reach) is uniform and filled
+// from one shaded pixel; other tiles are shaded pixel by pixel. Exact either way.
+template <typename Shader>
+void paint(const Shader& sh, const PlaneMap& map, const Box& b, double near, Canvas& canvas) {
+  const int tile = 8;
+  auto put = [&](int u, int v, double alpha, double colour) {
+    float& p = canvas.at(u, v);
+    p = static_cast<float>(p * (1.0 - alpha) + alpha * colour);
+  };
+  for (int ty = b.y0; ty <= b.y1; ty += tile) {
+    const int y1 = std::min(b.y1, ty + tile - 1);
+    for (int tx = b.x0; tx <= b.x1; tx += tile) {
+      const int x1 = std::min(b.x1, tx + tile - 1);
+      const int uc = (tx + x1) / 2, vc = (ty + y1) / 2;
+      double cx = 0, cy = 0;
+      bool uniform = map(uc, vc, cx, cy);
+      if (uniform) {
+        double reach = 0;
+        const int us[2] = {tx, x1}, vs[2] = {ty, y1};
+        for (int i = 0; i < 2 && uniform; ++i)
+          for (int j = 0; j < 2 && uniform; ++j) {
+            double qx = 0, qy = 0;
+            uniform = map(us[i], vs[j], qx, qy);
+            reach = std::max(reach, std::hypot(qx - cx, qy - cy));
+          }
+        // 1.05: the map's departure from affine across a tile is far below 5 %.
+        uniform = uniform && sh.edge_distance(cx, cy) > 1.05 * reach + near;
       }
-      if (alpha <= 0.0) continue;
-      float& p = canvas.at(u, v);
-      p = static_cast<float>(p * (1.0 - alpha) + alpha * patch.grey);
+      if (uniform) {
+        double alpha = 0, colour = 0;
+        if (!sh.shade(uc, vc, cx, cy, alpha, colour)) continue;  // wholly outside the object
+        for (int v = ty; v <= y1; ++v)
+          for (int u = tx; u <= x1; ++u) put(u, v, alpha, colour);
+        continue;
+      }
+      for (int v = ty; v <= y1; ++v)
+        for (int u = tx; u <= x1; ++u) {
+          double bx, by, alpha = 0, colour = 0;
+          if (!map(u, v, bx, by)) continue;
+          if (sh.shade(u, v, bx, by, alpha, colour)) put(u, v, alpha, colour);
+        }
     }
   }
 }
@@ -435,11 +498,12 @@ vpImage<unsigned char> render(const vpCameraParameters& cam_params, unsigned wid
       // Anti-aliasing reach: a pixel footprint's half-diagonal in object metres, with margin.
       const double near = std::isfinite(reach[i]) ? 1.5 * reach[i] : 1e9;
       if (const auto* t = std::get_if<DotTarget>(&obj.pattern)) {
-        paint_dots(*t, map, rect, near, formation, boxes[i], canvas);
+        paint(DotShader{*t, map, rect, near, formation}, map, boxes[i], near, canvas);
       } else if (const auto* c = std::get_if<Checkerboard>(&obj.pattern)) {
-        paint_checkerboard(*c, map, rect, near, formation, boxes[i], canvas);
+        paint(CheckerShader{*c, map, rect, near, formation}, map, boxes[i], near, canvas);
       } else {
-        paint_patch(std::get<FlatPatch>(obj.pattern), map, rect, near, boxes[i], canvas);
+        paint(PatchShader{std::get<FlatPatch>(obj.pattern), map, rect, near}, map, boxes[i], near,
+              canvas);
       }
     }
     blur(canvas, formation.blur_sigma_px, bg);
