@@ -182,7 +182,7 @@ void Engine::run_fast(const Command& c, Lines& data, std::vector<WireError>& war
     data.push_back(std::string("ErrStatus(") + (error_active_ ? "1" : "0") + ")");
     return;
   }
-  if (c.name == "GetPropE") {
+  if (c.name == "GetPropE" || c.name == "GetProp") {
     if (c.args.empty()) throw WireFailure(502, c.name);
     std::string line;
     for (const Argument& a : c.args) line += (line.empty() ? "" : ", ") + tools_.get(a, c.name);

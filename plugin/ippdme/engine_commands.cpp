@@ -251,7 +251,7 @@ void Engine::run_normal(const Command& c, Lock& lock, std::uint64_t generation, 
     if (n == "ChangeTool") user_enabled_ = false;
     return;
   }
-  if (n == "GetProp") return run_fast(Command{c.tag, "GetPropE", c.args, c.line}, data, warnings);
+  if (n == "GetProp") return run_fast(c, data, warnings);
   if (n == "SetProp") {
     if (c.args.empty()) throw WireFailure(502, n);
     for (const Argument& a : c.args) {

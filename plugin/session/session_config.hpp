@@ -4,8 +4,9 @@
 //
 //   {"format": "omnimeter.session", "version": 1,
 //    "instrument": "rig",                       // "rig" (stage + camera + vision) or "fake"
+//    "sim_target": "static0",                   // sim camera only: the rig target measured
 //    "camera": "sim",                           // camera source URI
-//    "stage": "sim://paper-2024",               // stage URI (drivers' open_stage)
+//    "stage": "sim:",                           // stage URI (drivers' open_stage)
 //    "rig": "../rigs/paper-2024.json",          // optional: the simulated rig
 //    "calibration": "../calibrations/paper-2024.json",
 //    "target": "../targets/paper-7x7.json",

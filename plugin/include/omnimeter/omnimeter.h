@@ -109,7 +109,8 @@ OMNIMETER_API omnimeter_status omnimeter_track_stop(omnimeter_session* s);
  * With s == NULL: the last failure of omnimeter_open (or of a call given a NULL session) on the
  * calling thread. Never NULL. */
 OMNIMETER_API const char* omnimeter_last_error(const omnimeter_session* s);
-/** Closes the session (stops tracking first). NULL is ignored. */
+/** Closes the session (stops tracking first). NULL is ignored. No other call on s may be running
+ * or follow: close ends the session's lifetime. */
 OMNIMETER_API void omnimeter_close(omnimeter_session* s);
 
 /* Added calls. */
