@@ -260,7 +260,8 @@ struct DotShader {
     const int r0 = static_cast<int>(std::lround(by / t.pitch_m));
     for (int r = std::max(0, r0 - 1); r <= std::min(t.rows - 1, r0 + 1); ++r)
       for (int c = std::max(0, c0 - 1); c <= std::min(t.cols - 1, c0 + 1); ++c)
-        d = std::min(d, std::abs(std::hypot(bx - c * t.pitch_m, by - r * t.pitch_m) -
+        d = std::min(d, std::abs(std::sqrt((bx - c * t.pitch_m) * (bx - c * t.pitch_m) +
+                                           (by - r * t.pitch_m) * (by - r * t.pitch_m)) -
                                  0.5 * t.diameter_m(r, c)));
     return d;
   }
@@ -353,50 +354,79 @@ struct PatchShader {
   }
 };
 
-// Paints one object. The box is walked in 8×8 tiles: a tile whose centre lies farther from every
-// edge than the tile's own extent on the plane (+ the anti-aliasing reach) is uniform and filled
-// from one shaded pixel; other tiles are shaded pixel by pixel. Exact either way.
+// Paints one object. The box is walked in 32×32 tiles, split four-ways down to 4×4: a tile whose
+// centre lies farther from every edge than the tile's own extent on the plane (+ the
+// anti-aliasing reach) is uniform and filled from one shaded pixel; 4×4 tiles that are not are
+// shaded pixel by pixel. Exact either way.
+template <typename Shader>
+class Painter {
+ public:
+  Painter(const Shader& sh, const PlaneMap& map, double near, Canvas& canvas)
+      : sh_(sh), map_(map), near_(near), canvas_(canvas) {}
+
+  void run(const Box& b) {
+    const int tile = 32;
+    for (int ty = b.y0; ty <= b.y1; ty += tile)
+      for (int tx = b.x0; tx <= b.x1; tx += tile)
+        tile_(tx, ty, std::min(b.x1, tx + tile - 1), std::min(b.y1, ty + tile - 1));
+  }
+
+ private:
+  void put(int u, int v, double alpha, double colour) {
+    float& p = canvas_.at(u, v);
+    p = static_cast<float>(p * (1.0 - alpha) + alpha * colour);
+  }
+  void pixels(int x0, int y0, int x1, int y1) {
+    for (int v = y0; v <= y1; ++v)
+      for (int u = x0; u <= x1; ++u) {
+        double bx, by, alpha = 0, colour = 0;
+        if (!map_(u, v, bx, by)) continue;
+        if (sh_.shade(u, v, bx, by, alpha, colour)) put(u, v, alpha, colour);
+      }
+  }
+  void tile_(int x0, int y0, int x1, int y1) {
+    const int uc = (x0 + x1) / 2, vc = (y0 + y1) / 2;
+    double cx = 0, cy = 0;
+    bool uniform = map_(uc, vc, cx, cy);
+    if (uniform) {
+      double reach = 0;
+      const int us[2] = {x0, x1}, vs[2] = {y0, y1};
+      for (int i = 0; i < 2 && uniform; ++i)
+        for (int j = 0; j < 2 && uniform; ++j) {
+          double qx = 0, qy = 0;
+          uniform = map_(us[i], vs[j], qx, qy);
+          reach = std::max(reach, (qx - cx) * (qx - cx) + (qy - cy) * (qy - cy));
+        }
+      // 1.05: the map's departure from affine across a tile is far below 5 %.
+      uniform = uniform && sh_.edge_distance(cx, cy) > 1.05 * std::sqrt(reach) + near_;
+    }
+    if (uniform) {
+      double alpha = 0, colour = 0;
+      if (!sh_.shade(uc, vc, cx, cy, alpha, colour)) return;  // wholly outside the object
+      for (int v = y0; v <= y1; ++v)
+        for (int u = x0; u <= x1; ++u) put(u, v, alpha, colour);
+      return;
+    }
+    if (x1 - x0 < 4 && y1 - y0 < 4) {
+      pixels(x0, y0, x1, y1);
+      return;
+    }
+    const int xm = (x0 + x1) / 2, ym = (y0 + y1) / 2;
+    tile_(x0, y0, xm, ym);
+    if (xm + 1 <= x1) tile_(xm + 1, y0, x1, ym);
+    if (ym + 1 <= y1) tile_(x0, ym + 1, xm, y1);
+    if (xm + 1 <= x1 && ym + 1 <= y1) tile_(xm + 1, ym + 1, x1, y1);
+  }
+
+  const Shader& sh_;
+  const PlaneMap& map_;
+  double near_;
+  Canvas& canvas_;
+};
+
 template <typename Shader>
 void paint(const Shader& sh, const PlaneMap& map, const Box& b, double near, Canvas& canvas) {
-  const int tile = 8;
-  auto put = [&](int u, int v, double alpha, double colour) {
-    float& p = canvas.at(u, v);
-    p = static_cast<float>(p * (1.0 - alpha) + alpha * colour);
-  };
-  for (int ty = b.y0; ty <= b.y1; ty += tile) {
-    const int y1 = std::min(b.y1, ty + tile - 1);
-    for (int tx = b.x0; tx <= b.x1; tx += tile) {
-      const int x1 = std::min(b.x1, tx + tile - 1);
-      const int uc = (tx + x1) / 2, vc = (ty + y1) / 2;
-      double cx = 0, cy = 0;
-      bool uniform = map(uc, vc, cx, cy);
-      if (uniform) {
-        double reach = 0;
-        const int us[2] = {tx, x1}, vs[2] = {ty, y1};
-        for (int i = 0; i < 2 && uniform; ++i)
-          for (int j = 0; j < 2 && uniform; ++j) {
-            double qx = 0, qy = 0;
-            uniform = map(us[i], vs[j], qx, qy);
-            reach = std::max(reach, std::hypot(qx - cx, qy - cy));
-          }
-        // 1.05: the map's departure from affine across a tile is far below 5 %.
-        uniform = uniform && sh.edge_distance(cx, cy) > 1.05 * reach + near;
-      }
-      if (uniform) {
-        double alpha = 0, colour = 0;
-        if (!sh.shade(uc, vc, cx, cy, alpha, colour)) continue;  // wholly outside the object
-        for (int v = ty; v <= y1; ++v)
-          for (int u = tx; u <= x1; ++u) put(u, v, alpha, colour);
-        continue;
-      }
-      for (int v = ty; v <= y1; ++v)
-        for (int u = tx; u <= x1; ++u) {
-          double bx, by, alpha = 0, colour = 0;
-          if (!map(u, v, bx, by)) continue;
-          if (sh.shade(u, v, bx, by, alpha, colour)) put(u, v, alpha, colour);
-        }
-    }
-  }
+  Painter<Shader>(sh, map, near, canvas).run(b);
 }
 
 // Separable Gaussian blur of the canvas (its outside is the flat background, replicated).
