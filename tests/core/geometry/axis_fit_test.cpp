@@ -175,3 +175,28 @@ TEST_CASE("joint axis fit rejects bad input with a message naming it", "[axis_fi
   CHECK_THROWS_WITH(omni::fit_axis_to_trajectories({good}, &zero),
                     Catch::Contains("zero direction"));
 }
+
+TEST_CASE("joint axis fit: predicted standard errors match the Monte Carlo spread",
+          "[axis_fit][monte_carlo]") {
+  // Same scene, fresh noise each time; the sample standard deviation of each line parameter (in
+  // the true line's tangent coordinates) against σ²·(JᵀJ)⁻¹, within 4 of its relative SE 1/√(2M).
+  const double sigma = 1e-4;
+  const int trials = 150;
+  const Scene s = make_scene(4, deg(120), 40);
+  const Eigen::MatrixXd cov = predicted_covariance(s, sigma);
+  Eigen::Vector4d sum = Eigen::Vector4d::Zero(), sum2 = Eigen::Vector4d::Zero();
+  for (int t = 0; t < trials; ++t) {
+    const omni::AxisFit fit = omni::fit_axis_to_trajectories(sample(s, sigma));
+    const Eigen::Vector4d e = omni::axis_line_minus(fit.axis, s.axis);
+    sum += e;
+    sum2 += e.cwiseProduct(e);
+  }
+  const Eigen::Vector4d mean = sum / trials;
+  const Eigen::Vector4d sd = (sum2 / trials - mean.cwiseProduct(mean)).cwiseSqrt();
+  const double tolerance = 4.0 / std::sqrt(2.0 * trials);
+  for (int k = 0; k < 4; ++k) {
+    INFO("line parameter " << k << ": Monte Carlo sd " << sd[k] << ", predicted "
+                           << std::sqrt(cov(k, k)));
+    CHECK(sd[k] / std::sqrt(cov(k, k)) == Approx(1.0).margin(tolerance));
+  }
+}

@@ -172,3 +172,27 @@ TEST_CASE("circle fits reject bad input with a message naming it", "[circle_fit]
   CHECK_THROWS_WITH(omni::fit_circle_3d({V3(0, 0, 0), V3(1, 0, 0)}, CircleMethod::Kasa),
                     Catch::Contains("at least 3 points"));
 }
+
+TEST_CASE("geometric fit: predicted standard errors match the Monte Carlo spread",
+          "[circle_fit][monte_carlo]") {
+  // The bounds above rest on σ²·(JᵀJ)⁻¹; check it (JCGM 101 style). With M trials the sample
+  // standard deviation has relative standard error 1/√(2M); allow 4 of those.
+  const double sigma = 1e-3;
+  const int trials = 500;
+  const Arc a = make_arc({0.1, 0.2}, 0.25, 0.3, deg(120), 40);
+  const Eigen::Matrix3d cov = predicted_covariance(a, sigma);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
+  for (int t = 0; t < trials; ++t) {
+    const Eigen::Vector3d e = error_of(omni::fit_circle_geometric(sample(a, sigma)), a);
+    sum += e;
+    sum2 += e.cwiseProduct(e);
+  }
+  const Eigen::Vector3d mean = sum / trials;
+  const Eigen::Vector3d sd = (sum2 / trials - mean.cwiseProduct(mean)).cwiseSqrt();
+  const double tolerance = 4.0 / std::sqrt(2.0 * trials);
+  for (int k = 0; k < 3; ++k) {
+    INFO("parameter " << k << ": Monte Carlo sd " << sd[k] << ", predicted "
+                      << std::sqrt(cov(k, k)));
+    CHECK(sd[k] / std::sqrt(cov(k, k)) == Approx(1.0).margin(tolerance));
+  }
+}
