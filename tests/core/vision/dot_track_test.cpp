@@ -53,3 +53,34 @@ TEST_CASE("tracking follows a moving target and falls back on a jump", "[track]"
     CHECK_FALSE(tracker.tracking());
   }
 }
+
+TEST_CASE("a card sliding over the target while tracking: covered dots leave, pose stays right",
+          "[track][occlusion]") {
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  DotTracker tracker(cam, t);
+  const Rigid3d pose = test::view(t, 1.5, 0.25, 0.5, 0.3);
+  sim::ImageFormation f;
+  for (int i = 0; i < 4; ++i) {
+    // A white card whose edge advances 7 mm per frame over columns 5-6 from the right.
+    Rigid3d card = Rigid3d::Identity();
+    card.translation() = Eigen::Vector3d(6 * t.pitch_m + 0.035 - 0.007 * i, 3 * t.pitch_m, -0.0005);
+    const sim::FlatPatch patch{0.05, 0.12, f.white, false};
+    const auto img = sim::render(cam, test::kPaperWidth, test::kPaperHeight,
+                                 {{pose, t}, {pose * card, patch}}, f, 90 + i);
+    const auto obs = tracker.process(img);
+    INFO("frame " << i << " dots " << obs.dots_used);
+    CHECK(obs.tracked == (i > 0));
+    CHECK(centre_rms(obs, sim::true_dot_centres(cam, pose, t)) <= 0.02);
+    // Frame 1: the card's edge grazes the rim of a whole column of dots: each loses a sliver of
+    // its blurred edge and shifts by a few hundredths of a pixel, all the same way, below the
+    // outlier floor: a known limit (docs/vision.md "Limits"), ≈ 65 µm ≈ 6σ here. Bound: 10× the
+    // 10 µm rms of clean views at this distance; frames 2-3 (column covered) are back near 1σ.
+    const Eigen::Vector3d dt = obs.cam_from_target.translation() - pose.translation();
+    const double normalised =
+        std::sqrt(dt.dot(obs.pose_covariance.topLeftCorner<3, 3>().inverse() * dt));
+    WARN("frame " << i << ": " << obs.dots_used << " dots, translation error " << 1e6 * dt.norm()
+                  << " um, " << normalised << " sigma");
+    CHECK(dt.norm() < 100e-6);
+  }
+}
