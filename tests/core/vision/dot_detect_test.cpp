@@ -235,3 +235,24 @@ TEST_CASE("pose errors are consistent with the reported covariance", "[dots][cov
   // The seed's four corner dots are worse than all 49 (RIG.md's pre-study: 2.1-2.3x).
   CHECK(std::sqrt(rms_p4p / 12) > 1.3 * std::sqrt(rms_ref / n));
 }
+
+TEST_CASE("a target partly out of the frame: the visible dots, correctly ordered", "[dots][edge]") {
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  // At 1.0 m the 16 mm lens sees ±178 mm × ±134 mm; shift the target so that columns 5-6 (or,
+  // in the other case, rows 5-6) leave the image on the right (bottom); the cue stays in view.
+  for (const auto& shift : {Eigen::Vector2d(0.16, 0.0), Eigen::Vector2d(0.0, 0.12)}) {
+    const Rigid3d pose = view(t, 1.0, 0.2, 0.4, 0.0, shift.x(), shift.y());
+    const auto truth = sim::true_dot_centres(cam, pose, t);
+    int inside = 0;
+    for (const auto& p : truth)
+      inside += p.get_u() > 30 && p.get_u() < test::kPaperWidth - 30 && p.get_v() > 30 &&
+                p.get_v() < test::kPaperHeight - 30;
+    INFO("shift " << shift.transpose() << ", dots well inside the image: " << inside);
+    REQUIRE(inside < 49);
+    const Result r = run(cam, test::kPaperWidth, test::kPaperHeight, t, pose, 21);
+    CHECK(r.obs.dots_used >= inside);
+    CHECK(r.wrong_order == 0);
+    CHECK(r.centre_rms_px <= 0.02);
+  }
+}
