@@ -8,6 +8,9 @@
 
 #include "core/common/error.hpp"
 #include "drivers/emulators/start_emulator.hpp"
+#if defined(OMNI_DRIVERS_HAVE_RIG)
+#include "drivers/sim/rig_stage_options.hpp"
+#endif
 #include "plugin/cli/command.hpp"
 
 namespace {
@@ -34,8 +37,13 @@ int run_emulate(const EmulateArgs& args) {
   config.pelco_address = static_cast<std::uint8_t>(args.address);
   config.pelco_tilt = omni::drivers::pelco::tilt_encoding_from_text(args.tilt);
   if (!args.rig.empty()) {
+#if defined(OMNI_DRIVERS_HAVE_RIG)
+    // The rig's encoder models, noise and seed; the emulated device keeps its own travel limits.
+    config.stage = omni::drivers::sim_options_from_rig(args.rig);
+#else
     throw omni::InvalidArgument("--rig " + args.rig +
                                 ": this build has no rig reader for the emulated stage");
+#endif
   }
   // Block the stop signals before the server thread starts, so only sigwait() below sees them.
   sigset_t stop_signals;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
 #include <thread>
 
 #include "core/common/error.hpp"
@@ -92,6 +93,20 @@ TEST_CASE("omnimeter emulate pelco --tcp prints the bound address and serves it"
   CHECK_NOTHROW(stage->angles(deadline_in(1s)));
   CHECK(child.stop(SIGINT, deadline_in(3s)) == 0);
 }
+
+#if defined(OMNI_DRIVERS_HAVE_RIG)
+TEST_CASE("omnimeter emulate --rig simulates the rig file's stage", "[cli][emulate]") {
+  const char* share = std::getenv("OMNI_SHARE_DIR");
+  REQUIRE(share != nullptr);
+  Child child({OMNI_CLI_PATH, "emulate", "ptu", "--pty", "--rig",
+               std::string(share) + "/rigs/paper-2024.json"});
+  const std::string path = child.first_line(deadline_in(5s));
+  REQUIRE(path.rfind("/dev/pts/", 0) == 0);
+  auto stage = open_stage("ptu://" + path, deadline_in(2s));
+  CHECK_NOTHROW(stage->move_to(0.01, 0.0, deadline_in(3s)));
+  CHECK(child.stop(SIGTERM, deadline_in(3s)) == 0);
+}
+#endif
 
 TEST_CASE("omnimeter emulate refuses a bad fault spec with exit code 2", "[cli][emulate]") {
   Child child({OMNI_CLI_PATH, "emulate", "ptu", "--pty", "--faults", "drop=7"});
