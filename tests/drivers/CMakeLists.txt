@@ -25,3 +25,6 @@ endif()
 omni_add_test(drivers_camera_test
   SOURCES camera_source_test.cpp
   LINK omni::drivers_camera omni::drivers_sim)
+if(TARGET omni_io)
+  target_link_libraries(drivers_camera_test PRIVATE omni::io visp_io)
+endif()

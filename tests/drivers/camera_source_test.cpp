@@ -7,6 +7,16 @@
 #include "drivers/camera/v4l2_camera_source.hpp"
 #include "drivers/sim/sim_stage.hpp"
 
+#if defined(OMNI_DRIVERS_HAVE_RECORDED)
+#include <visp3/io/vpImageIo.h>
+
+#include <filesystem>
+
+#include "core/io/atomic_file.hpp"
+#include "core/io/sequence.hpp"
+#include "drivers/camera/recorded_camera_source.hpp"
+#endif
+
 using namespace omni::drivers;
 using namespace std::chrono_literals;
 
@@ -39,3 +49,48 @@ TEST_CASE("the simulated camera renders at the stage's readings, stamped at them
 TEST_CASE("a V4L2 camera that is not there is a DeviceError", "[camera]") {
   CHECK_THROWS_AS(V4l2CameraSource("/dev/video-not-here"), omni::DeviceError);
 }
+
+#if defined(OMNI_DRIVERS_HAVE_RECORDED)
+TEST_CASE("a recorded sequence plays its frames with their readings and times", "[camera]") {
+  const std::string dir = "drivers_camera_test_sequence";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  omni::io::write_file_atomic(dir + "/main.xml", "<?xml version=\"1.0\"?><root/>\n");
+  omni::io::SequenceInfo info;
+  info.name = "test";
+  info.cameras["main"] = "main.xml";
+  info.cameras["aux1"] = "main.xml";
+  omni::io::SequenceWriter writer(dir, info);
+  for (int i = 0; i < 3; ++i) {
+    vpImage<unsigned char> image(4, 6, static_cast<unsigned char>(10 * i));
+    const std::string name = "f" + std::to_string(i) + ".pgm";
+    vpImageIo::write(image, dir + "/" + name);
+    omni::io::SequenceFrame f;
+    f.index = i;
+    f.step = i;
+    f.camera = i == 1 ? "aux1" : "main";
+    f.image = name;
+    f.time_s = 0.5 * i;
+    f.pan_reading_rad = 0.1 * i;
+    f.tilt_reading_rad = -0.05 * i;
+    writer.add_frame(f);
+  }
+  writer.finish();
+
+  RecordedCameraSource source(dir);
+  CHECK(source.size() == 2);  // the aux1 frame is not the main camera's
+  const auto a = source.grab(deadline_in(1s));
+  const auto b = source.grab(deadline_in(1s));
+  REQUIRE(a);
+  REQUIRE(b);
+  CHECK(a->image.getWidth() == 6);
+  CHECK(b->image[0][0] == 20);
+  CHECK(b->angles->pan_rad == Approx(0.2));
+  CHECK(b->angles->tilt_rad == Approx(-0.1));
+  CHECK(std::chrono::duration<double>(b->stamp - a->stamp).count() == Approx(1.0));
+  CHECK_FALSE(source.grab(deadline_in(1s)));
+  CHECK_THROWS_AS(RecordedCameraSource(dir, "aux7"), omni::InvalidArgument);
+  CHECK_THROWS_AS(RecordedCameraSource("no_such_sequence_dir"), omni::FormatError);
+  std::filesystem::remove_all(dir);
+}
+#endif
