@@ -42,10 +42,14 @@ struct BundleOptions {
   int robust_rounds = 2;         ///< reweighting rounds after the first solve
   int max_iterations = 100;
   int num_threads = 2;
-  int min_views = 6;                     ///< fewer -> CalibrationError
-  double min_range_deg = 5.0;            ///< an axis turning less -> CalibrationError
-  double max_direction_sigma_deg = 0.5;  ///< a larger σ of an axis direction -> CalibrationError
-  double max_point_sigma_m = 0.005;      ///< a larger σ of an axis position -> CalibrationError
+  int min_views = 6;           ///< fewer -> CalibrationError
+  double min_range_deg = 5.0;  ///< an axis turning less -> CalibrationError
+  /// A larger σ of an axis direction / position -> CalibrationError. Generous on purpose: the
+  /// outside-in data of the reference rig leave a legitimately weak direction (the single link
+  /// view's rotation about the link target, σ ≈ 0.25° / 9 mm at the axes, shared by the paper
+  /// method); these limits catch data that say next to nothing.
+  double max_direction_sigma_deg = 2.0;
+  double max_point_sigma_m = 0.05;
   bool compute_covariance = true;
   /// Throws InvalidArgument naming the bad option.
   void check() const;

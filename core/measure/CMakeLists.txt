@@ -3,5 +3,5 @@
 file(GLOB omni_measure_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 omni_add_library(measure
   SOURCES ${omni_measure_sources}
-  PUBLIC_LINK omni::calibration omni::kinematics
+  PUBLIC_LINK omni::calibration omni::kinematics omni::vision omni::io
   PRIVATE_LINK Ceres::ceres)

@@ -1,0 +1,209 @@
+#include "core/calibration/sequence_calibration.hpp"
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "core/calibration/checkerboard_detect.hpp"
+#include "core/calibration/visp_camera.hpp"
+#include "core/common/error.hpp"
+#include "core/io/sequence.hpp"
+#include "core/vision/camera_model.hpp"
+#include "core/vision/dot_detector.hpp"
+#include "core/vision/image_file.hpp"
+#include "core/vision/target_file.hpp"
+
+namespace omni {
+namespace {
+
+struct Loaded {
+  io::Sequence seq;
+  std::map<std::string, vision::CameraModel> cameras;
+  DotTarget target;
+};
+
+Loaded load(const std::string& dir) {
+  Loaded l;
+  l.seq = io::read_sequence(dir);
+  for (const auto& [name, file] : l.seq.info.cameras) {
+    l.cameras[name] = vision::load_camera_xml(l.seq.path_of(file));
+  }
+  if (!l.seq.info.target.empty()) l.target = vision::load_target(l.seq.path_of(l.seq.info.target));
+  return l;
+}
+
+// "aux1" -> 0, "aux2" -> 1, ...; -1 for other names.
+int aux_index(const std::string& name) {
+  if (name.rfind("aux", 0) != 0 || name.size() < 4) return -1;
+  try {
+    return std::stoi(name.substr(3)) - 1;
+  } catch (...) {
+    return -1;
+  }
+}
+
+void skip(SequenceCalibrationReport* r, const io::SequenceFrame& f, const std::string& why) {
+  if (r) r->skipped.push_back(f.image + ": " + why);
+}
+
+}  // namespace
+
+AxisMethod axis_method_from_name(const std::string& name) {
+  if (name == "paper") return AxisMethod::kPaper;
+  if (name == "bundle" || name == "bundle_outside") return AxisMethod::kBundleOutside;
+  if (name == "bundle_inside") return AxisMethod::kBundleInside;
+  throw InvalidArgument("unknown axis-calibration method '" + name +
+                        "' (expected paper, bundle, bundle_outside or bundle_inside)");
+}
+
+const char* axis_method_name(AxisMethod m) {
+  switch (m) {
+    case AxisMethod::kPaper:
+      return "paper";
+    case AxisMethod::kBundleOutside:
+      return "bundle_outside";
+    case AxisMethod::kBundleInside:
+      return "bundle_inside";
+  }
+  return "paper";
+}
+
+OutsideInData outside_in_from_sequence(const std::string& dir, const Checkerboard& board,
+                                       SequenceCalibrationReport* report,
+                                       const std::function<void(size_t, size_t)>& progress) {
+  const Loaded l = load(dir);
+  OutsideInData d;
+  d.board_points = board.corners_in_board();
+  int num_aux = 0;
+  for (const auto& [name, cam] : l.cameras) num_aux = std::max(num_aux, aux_index(name) + 1);
+  if (num_aux == 0) {
+    throw CalibrationError(dir + ": the sequence has no auxiliary camera (aux1, aux2, ...)");
+  }
+  if (!l.cameras.count("main")) throw CalibrationError(dir + ": the sequence has no main camera");
+  d.aux_cameras.resize(num_aux);
+  for (const auto& [name, cam] : l.cameras) {
+    const int a = aux_index(name);
+    if (a >= 0) d.aux_cameras[a] = from_visp(cam.params);
+  }
+  d.main_camera = from_visp(l.cameras.at("main").params);
+  d.link_camera = 0;
+  std::vector<int> link_main_ids, link_aux_ids;
+  std::vector<Eigen::Vector2d> link_main_px, link_aux_px;
+  size_t done = 0;
+  for (const io::SequenceFrame& f : l.seq.frames) {
+    ++done;
+    const bool sweep = f.tag == "axis1" || f.tag == "axis2";
+    const bool link = f.tag == "link" && (f.camera == "main" || f.camera == "aux1");
+    if (!sweep && !link) continue;
+    try {
+      const vision::CameraModel& cam = l.cameras.at(f.camera);
+      const vpImage<unsigned char> img = vision::read_grey_image(l.seq.path_of(f.image), cam);
+      if (sweep) {
+        const int a = aux_index(f.camera);
+        if (a < 0) {
+          skip(report, f, "a sweep frame of a camera that is not auxiliary");
+          continue;
+        }
+        BoardView v;
+        v.camera = a;
+        v.step = f.step;
+        v.sweep_axis = f.tag == "axis1" ? 1 : 2;
+        v.pan_reading_rad = f.pan_reading_rad;
+        v.tilt_reading_rad = f.tilt_reading_rad;
+        v.corners_px = detect_checkerboard(img.bitmap, img.getWidth(), img.getHeight(), board);
+        d.views.push_back(std::move(v));
+      } else {
+        const vision::TargetObservation obs = vision::detect_dot_target(img, cam.params, l.target);
+        (f.camera == "main" ? link_main_ids : link_aux_ids) = obs.dot_index;
+        (f.camera == "main" ? link_main_px : link_aux_px) = obs.centres_px;
+      }
+      if (report) report->frames_used++;
+    } catch (const NotVisibleError& e) {
+      skip(report, f, e.what());
+    } catch (const FormatError& e) {
+      skip(report, f, e.what());
+    }
+    if (progress) progress(done, l.seq.frames.size());
+  }
+  // The link points: dots seen by both cameras.
+  const std::vector<Eigen::Vector3d> dots = l.target.dots_in_target();
+  std::map<int, Eigen::Vector2d> aux_by_id;
+  for (size_t i = 0; i < link_aux_ids.size(); ++i) aux_by_id[link_aux_ids[i]] = link_aux_px[i];
+  for (size_t i = 0; i < link_main_ids.size(); ++i) {
+    const auto it = aux_by_id.find(link_main_ids[i]);
+    if (it == aux_by_id.end()) continue;
+    d.link_points.push_back(dots.at(link_main_ids[i]));
+    d.link_in_main_px.push_back(link_main_px[i]);
+    d.link_in_aux_px.push_back(it->second);
+  }
+  if (d.link_points.size() < 4) {
+    throw CalibrationError(dir +
+                           ": no usable link frames (the main camera and aux1 must both see "
+                           "the link target at zero readings; " +
+                           std::to_string(d.link_points.size()) + " common dots)");
+  }
+  if (d.views.empty()) throw CalibrationError(dir + ": no board seen in any sweep frame");
+  return d;
+}
+
+InsideOutData inside_out_from_sequence(const std::string& dir, SequenceCalibrationReport* report,
+                                       const std::function<void(size_t, size_t)>& progress) {
+  const Loaded l = load(dir);
+  if (!l.cameras.count("main")) throw CalibrationError(dir + ": the sequence has no main camera");
+  const vision::CameraModel& cam = l.cameras.at("main");
+  InsideOutData d;
+  d.camera = from_visp(cam.params);
+  std::map<std::string, int> target_of_tag;
+  const std::vector<Eigen::Vector3d> dots = l.target.dots_in_target();
+  size_t done = 0;
+  for (const io::SequenceFrame& f : l.seq.frames) {
+    ++done;
+    if (f.camera != "main" || f.tag == "link") continue;
+    try {
+      const vpImage<unsigned char> img = vision::read_grey_image(l.seq.path_of(f.image), cam);
+      const vision::TargetObservation obs = vision::detect_dot_target(img, cam.params, l.target);
+      auto it = target_of_tag.find(f.tag);
+      if (it == target_of_tag.end()) {
+        it = target_of_tag.emplace(f.tag, static_cast<int>(d.targets.size())).first;
+        d.targets.push_back(dots);
+      }
+      TargetView v;
+      v.target = it->second;
+      v.pan_reading_rad = f.pan_reading_rad;
+      v.tilt_reading_rad = f.tilt_reading_rad;
+      v.point_ids = obs.dot_index;
+      v.points_px = obs.centres_px;
+      d.views.push_back(std::move(v));
+      if (report) report->frames_used++;
+    } catch (const NotVisibleError& e) {
+      skip(report, f, e.what());
+    } catch (const FormatError& e) {
+      skip(report, f, e.what());
+    }
+    if (progress) progress(done, l.seq.frames.size());
+  }
+  if (d.views.empty()) throw CalibrationError(dir + ": no target seen in any main-camera frame");
+  return d;
+}
+
+Calibration calibrate_from_sequence(const std::string& dir, AxisMethod method,
+                                    const SequenceCalibrationOptions& options,
+                                    SequenceCalibrationReport* report) {
+  SequenceCalibrationReport local;
+  SequenceCalibrationReport& r = report ? *report : local;
+  Calibration cal;
+  if (method == AxisMethod::kBundleInside) {
+    const InsideOutData d = inside_out_from_sequence(dir, &r, options.progress);
+    cal = calibrate_bundle_inside_out(d, options.bundle);
+  } else {
+    const OutsideInData d = outside_in_from_sequence(dir, options.board, &r, options.progress);
+    cal = method == AxisMethod::kPaper ? calibrate_paper(d, options.paper)
+                                       : calibrate_bundle_outside_in(d, options.bundle);
+  }
+  cal.provenance.inputs = {dir};
+  cal.provenance.notes = std::to_string(r.frames_used) + " frames used, " +
+                         std::to_string(r.skipped.size()) + " skipped";
+  return cal;
+}
+
+}  // namespace omni

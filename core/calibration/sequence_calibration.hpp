@@ -1,0 +1,57 @@
+// Axis calibration from a recorded sequence (core/io/sequence.hpp): detect, build the
+// observation structs, run the chosen method. docs/calibration.md "From a sequence".
+//
+// Outside-in sequences (the sim's "calib-outside", or a real recording in the same layout):
+// frames of the aux cameras ("aux1", "aux2", ...) tagged "axis1" or "axis2" show the checkerboard
+// on the moving part; frames tagged "link" (camera "main" and "aux1", zero readings) show a dot
+// target. Inside-out sequences ("calib-inside"): frames of camera "main" whose tag names the static
+// target the stage was aimed at. A frame whose board/target is not found is skipped and counted.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/calibration/bundle.hpp"
+#include "core/calibration/calibration.hpp"
+#include "core/calibration/paper_method.hpp"
+#include "core/vision/checkerboard.hpp"
+
+namespace omni {
+
+enum class AxisMethod { kPaper, kBundleOutside, kBundleInside };
+
+/// "paper", "bundle_outside" ("bundle" is accepted for it), "bundle_inside". InvalidArgument else.
+AxisMethod axis_method_from_name(const std::string& name);
+const char* axis_method_name(AxisMethod m);
+
+struct SequenceCalibrationOptions {
+  Checkerboard board;  ///< the board on the moving part (outside-in); the rig file gives it
+  PaperOptions paper;
+  BundleOptions bundle;
+  /// Called after each frame's detection: (frames done, frames total).
+  std::function<void(size_t, size_t)> progress;
+};
+
+struct SequenceCalibrationReport {
+  size_t frames_used = 0;
+  std::vector<std::string> skipped;  ///< "image: reason" per frame not used
+};
+
+/// Loads the outside-in observations of a sequence folder. Throws FormatError for a bad manifest,
+/// CalibrationError if no link frames or no board frames are usable.
+OutsideInData outside_in_from_sequence(const std::string& dir, const Checkerboard& board,
+                                       SequenceCalibrationReport* report = nullptr,
+                                       const std::function<void(size_t, size_t)>& progress = {});
+
+/// Loads the inside-out observations of a sequence folder.
+InsideOutData inside_out_from_sequence(const std::string& dir,
+                                       SequenceCalibrationReport* report = nullptr,
+                                       const std::function<void(size_t, size_t)>& progress = {});
+
+/// Calibrates the axes from `dir` with `method`; provenance names the folder.
+Calibration calibrate_from_sequence(const std::string& dir, AxisMethod method,
+                                    const SequenceCalibrationOptions& options = {},
+                                    SequenceCalibrationReport* report = nullptr);
+
+}  // namespace omni

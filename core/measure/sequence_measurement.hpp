@@ -1,0 +1,60 @@
+// Batch measurement of a recorded sequence (docs/uncertainty.md "Batch measurement"): every frame
+// of the main camera → detect the dot target → pose with covariance → measured point with Σ_p.
+// A frame that fails is recorded with its status and reason and skipped. Results go to a CSV file
+// written incrementally (one flushed line per frame), so that a run killed mid-way can be resumed:
+// with `resume`, frames already in the CSV are not measured again and the file ends identical to
+// an uninterrupted run's (each frame is measured independently of the others).
+//
+// CSV (units at the edge: mm, mm², degrees; one header line, then one line per frame):
+//   frame,step,tag,time_s,status,x_mm,y_mm,z_mm,cov_xx_mm2,cov_xy_mm2,cov_xz_mm2,cov_yy_mm2,
+//   cov_yz_mm2,cov_zz_mm2,sigma_x_mm,sigma_y_mm,sigma_z_mm,pan_reading_deg,tilt_reading_deg,
+//   rms_px,dots,message
+// JSON (optional): {"format":"omnimeter.points","version":1,"sequence":...,"calibration":
+//   {"method":...},"points":[{frame, step, tag, time_s, status, p_mm[3], cov_mm2[3][3],
+//   sigma_mm[3], pan_reading_deg, tilt_reading_deg, rms_px, dots, message}]}, made from the CSV.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/calibration/calibration.hpp"
+#include "core/measure/measured_point.hpp"
+#include "core/vision/dot_detector.hpp"
+
+namespace omni {
+
+struct MeasureSequenceOptions {
+  std::string csv_path;   ///< required
+  std::string json_path;  ///< optional ("" = none)
+  bool resume = false;    ///< continue an interrupted run of the same command
+  /// Pose method etc.; PoseOptions::Method::kCornerP4P is the seed's measurement.
+  vision::DetectOptions detect;
+  /// Tags of the frames to measure; empty: every main-camera frame not tagged "link".
+  std::vector<std::string> tags;
+  std::function<void(size_t, size_t)> progress;  ///< (frames done, frames total)
+  void check() const;
+};
+
+/// One CSV row: the record plus the frame's step and tag.
+struct MeasuredRow {
+  MeasuredPoint point;
+  int step = 0;
+  std::string tag;
+};
+
+/// Measures the sequence in `dir` with `cal`; returns every row (the CSV's content), in manifest
+/// order. Throws FormatError for a bad manifest or (resume) a CSV of another layout,
+/// InvalidArgument for bad options; per-frame failures are rows with a status, never exceptions.
+std::vector<MeasuredRow> measure_sequence(const Calibration& cal, const std::string& dir,
+                                          const MeasureSequenceOptions& options);
+
+/// Reads a points CSV written by measure_sequence (mm → m). Throws FormatError naming the file,
+/// the line and the column for a malformed row.
+std::vector<MeasuredRow> read_points_csv(const std::string& path);
+
+/// The CSV header line (without newline) and one row's line (without newline).
+const std::string& points_csv_header();
+std::string points_csv_line(const MeasuredRow& row);
+
+}  // namespace omni
