@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -111,6 +112,7 @@ std::string points_json(const std::vector<MeasuredRow>& rows, const std::string&
 void MeasureSequenceOptions::check() const {
   if (csv_path.empty()) throw InvalidArgument("measure_sequence: no CSV output path");
   detect.pose.Check();
+  if (threads < 1) throw InvalidArgument("measure_sequence: threads must be >= 1");
 }
 
 const std::string& points_csv_header() {
@@ -227,13 +229,7 @@ std::vector<MeasuredRow> measure_sequence(const Calibration& cal, const std::str
     std::fprintf(out, "%s\n", points_csv_header().c_str());
     std::fflush(out);
   }
-  size_t count = 0;
-  for (const io::SequenceFrame* f : todo) {
-    ++count;
-    if (done.count(f->index)) {
-      if (options.progress) options.progress(count, todo.size());
-      continue;
-    }
+  auto measure_frame = [&](const io::SequenceFrame* f) {
     MeasuredRow row;
     row.step = f->step;
     row.tag = f->tag;
@@ -255,7 +251,7 @@ std::vector<MeasuredRow> measure_sequence(const Calibration& cal, const std::str
     } catch (const InvalidArgument& e) {
       p.status = MeasureStatus::kBadInput;
       p.message = e.what();
-    } catch (const Error& e) {
+    } catch (const std::exception& e) {
       p.status = MeasureStatus::kPoseFailed;
       p.message = e.what();
     }
@@ -263,12 +259,32 @@ std::vector<MeasuredRow> measure_sequence(const Calibration& cal, const std::str
     p.time_s = f->time_s;
     p.pan_reading_rad = f->pan_reading_rad;
     p.tilt_reading_rad = f->tilt_reading_rad;
-    const std::string line = points_csv_line(row) + "\n";
-    if (std::fputs(line.c_str(), out) < 0 || std::fflush(out) != 0) {
-      std::fclose(out);
-      throw Error(options.csv_path + ": write failed");
+    return row;
+  };
+  std::vector<const io::SequenceFrame*> pending;
+  for (const io::SequenceFrame* f : todo) {
+    if (!done.count(f->index)) pending.push_back(f);
+  }
+  size_t count = todo.size() - pending.size();
+  if (options.progress && count > 0) options.progress(count, todo.size());
+  const size_t batch = static_cast<size_t>(options.threads);
+  for (size_t b = 0; b < pending.size(); b += batch) {
+    const size_t n = std::min(batch, pending.size() - b);
+    std::vector<std::future<MeasuredRow>> jobs;
+    for (size_t i = 1; i < n; ++i) {
+      jobs.push_back(std::async(std::launch::async, measure_frame, pending[b + i]));
     }
-    if (options.progress) options.progress(count, todo.size());
+    std::vector<MeasuredRow> rows_now{measure_frame(pending[b])};
+    for (auto& j : jobs) rows_now.push_back(j.get());
+    for (const MeasuredRow& row : rows_now) {
+      const std::string line = points_csv_line(row) + "\n";
+      if (std::fputs(line.c_str(), out) < 0 || std::fflush(out) != 0) {
+        std::fclose(out);
+        throw Error(options.csv_path + ": write failed");
+      }
+      ++count;
+      if (options.progress) options.progress(count, todo.size());
+    }
   }
   std::fclose(out);
   // The result is the CSV's content, so a resumed run returns what an uninterrupted one does.

@@ -33,6 +33,9 @@ struct MeasureSequenceOptions {
   /// Tags of the frames to measure; empty: every main-camera frame not tagged "link".
   std::vector<std::string> tags;
   std::function<void(size_t, size_t)> progress;  ///< (frames done, frames total)
+  /// Frames measured in parallel (each frame is independent; rows are written in manifest order,
+  /// so the output does not depend on it).
+  int threads = 2;
   void check() const;
 };
 

@@ -5,7 +5,9 @@
 //   bundle_calibration_cpu_s  the same in process CPU time (both threads; the wall time is
 //                          meaningless on a shared, overloaded host)
 //   bundle_solve_s, bundle_covariance_s, bundle_iterations, bundle_views, bundle_points
-// measure_frames_per_s / decode_frames_per_s are absent: they need the end-to-end path.
+//   measure_frames_per_s   measure_sequence on a rendered T2 rail sequence (decode + detect +
+//                          pose + measured point + CSV line), frames per second of wall time
+//   decode_frames_per_s    bare image decoding of the same frames (the ceiling)
 // It measures; it never asserts a time.
 #include <chrono>
 #include <cstring>
@@ -14,8 +16,15 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+
 #include "core/calibration/bundle.hpp"
 #include "core/io/atomic_file.hpp"
+#include "core/io/sequence.hpp"
+#include "core/measure/sequence_measurement.hpp"
+#include "core/sim/experiments.hpp"
+#include "core/sim/rig.hpp"
+#include "core/vision/image_file.hpp"
 #include "tests/core/calibration/testkit/synthetic_rig.hpp"
 
 int main(int argc, char** argv) {
@@ -61,6 +70,40 @@ int main(int argc, char** argv) {
     j["bundle_views"] = data.views.size();
     j["bundle_points"] = points;
     j["bundle_rms_px"] = cal.residuals.rms_px;
+    {  // measurement vs bare decoding on a rendered rail sequence
+      const std::string dir =
+          (std::filesystem::temp_directory_path() / "omni_bench_calibration_t2").string();
+      std::filesystem::remove_all(dir);
+      const omni::sim::Rig sim_rig = omni::sim::load_default_rig();
+      omni::sim::RunOptions ro;
+      ro.plan.experiment = "T2";
+      ro.out_dir = dir;
+      omni::sim::run_experiment(sim_rig, ro);
+      omni::Calibration truth;
+      truth.model = sim_rig.stage;
+      const int repeats = 3;
+      omni::MeasureSequenceOptions mo;
+      mo.csv_path = dir + "/points.csv";
+      size_t frames = 0;
+      const auto m0 = std::chrono::steady_clock::now();
+      for (int r = 0; r < repeats; ++r) frames += omni::measure_sequence(truth, dir, mo).size();
+      const double measure_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - m0).count();
+      const omni::io::Sequence seq = omni::io::read_sequence(dir);
+      size_t decoded = 0;
+      const auto d0 = std::chrono::steady_clock::now();
+      for (int r = 0; r < repeats; ++r) {
+        for (const auto& f : seq.frames) {
+          const auto img = omni::vision::read_grey_image(seq.path_of(f.image));
+          decoded += img.getWidth() > 0;
+        }
+      }
+      const double decode_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - d0).count();
+      j["measure_frames_per_s"] = frames / measure_s;
+      j["decode_frames_per_s"] = decoded / decode_s;
+      std::filesystem::remove_all(dir);
+    }
     const std::string text = j.dump(2) + "\n";
     std::cout << text;
     if (!out_path.empty()) omni::io::write_file_atomic(out_path, text);
