@@ -46,13 +46,14 @@ omni::cli::RunFn setup(CLI::App& app) {
     if (!out_json->empty()) omni::io::write_file_atomic(*out_json, j.dump(2) + "\n");
     const auto& s = res.summary;
     fmt::print(
-        "track ({}): {} frames, loop {:.0f} Hz, lock lost {} frames, {} re-acquisitions "
+        "track ({}): {} frames, loop {:.0f} Hz ({:.0f} Hz while tracking), lock lost {} frames, {} "
+        "re-acquisitions "
         "(longest {:.2f} s), error mean {:.4f} mm max {:.4f} mm, max pixel error {:.2f} px ({:.2f} "
         "px "
         "after {:.1f} s of lock), limit hits {}\n",
-        s.mode, s.frames, s.rate_hz, s.lock_lost_frames, s.reacquisitions, s.max_reacquire_s,
-        s.mean_abs_err_mm, s.max_abs_err_mm, s.max_pixel_error_px, s.max_pixel_error_settled_px,
-        s.settle_s, s.limit_hits);
+        s.mode, s.frames, s.rate_hz, s.tracking_rate_hz, s.lock_lost_frames, s.reacquisitions,
+        s.max_reacquire_s, s.mean_abs_err_mm, s.max_abs_err_mm, s.max_pixel_error_px,
+        s.max_pixel_error_settled_px, s.settle_s, s.limit_hits);
     return 0;
   };
 }

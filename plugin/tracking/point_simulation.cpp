@@ -141,6 +141,13 @@ PointSimulationResult run_closed_loop(const Trajectory& trajectory, const PointS
     truth.ref_from_cam = o.truth.ref_from_cam(stage.pan_true(), stage.tilt_true());
     truth.ref_from_target = trajectory.ref_from_target(truth.t_stage_s, centre_in_target);
     truth.occluded = trajectory.occluded(truth.t_stage_s);
+    {
+      const servo::AngleReading& newest = loop.angles().newest();
+      if (const auto before = loop.angles().at_stage_time(newest.time_s - 0.02)) {
+        truth.stage_pan_rate_rad_s = (newest.pan_rad - before->pan_rad) / 0.02;
+        truth.stage_tilt_rate_rad_s = (newest.tilt_rad - before->tilt_rad) / 0.02;
+      }
+    }
     FrameRecord rec;
     rec.p_true_in_ref = truth.ref_from_target * target.reference_point_in_target;
     rec.pan_true_rad = stage.pan_true();
@@ -155,6 +162,8 @@ PointSimulationResult run_closed_loop(const Trajectory& trajectory, const PointS
     rec.result = loop.on_frame(obs, stage.now_s());
     stage.command(rec.result.command.pan_rad_s, rec.result.command.tilt_rad_s);
     loop_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    rec.loop_s =
+        vision_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     if (rec.result.measured) rec.abs_err_m = (rec.result.p_in_ref - rec.p_true_in_ref).norm();
     out.records.push_back(rec);
   }

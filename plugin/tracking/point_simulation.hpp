@@ -60,6 +60,9 @@ struct FrameTruth {
   Rigid3d ref_from_cam = Rigid3d::Identity();     ///< at the TRUE angles at exposure
   Rigid3d ref_from_target = Rigid3d::Identity();  ///< the target's true pose
   bool occluded = false;
+  /// The stage's rates from its READINGS just before the exposure [rad/s] (what a real
+  /// observer knows too: e.g. to expect large image motion).
+  double stage_pan_rate_rad_s = 0, stage_tilt_rate_rad_s = 0;
 };
 
 /// Makes the observation of a frame; sets `vision_s` to the wall time its vision part took (what

@@ -31,8 +31,8 @@ PointSimulationOptions default_point_simulation() {
   PointSimulationOptions o;
   o.truth = reference_stage_model();
   o.calibrated = o.truth;
-  o.stage.limits.pan_min = -200 * kDeg;
-  o.stage.limits.pan_max = 200 * kDeg;
+  o.stage.limits.pan_min = -370 * kDeg;
+  o.stage.limits.pan_max = 370 * kDeg;
   o.stage.limits.tilt_min = -60 * kDeg;
   o.stage.limits.tilt_max = 60 * kDeg;
   o.stage.max_rate_rad_s = 1.0;

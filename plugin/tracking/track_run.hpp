@@ -33,7 +33,7 @@ struct TrackRequest {
 /// for a session whose devices the tracking loop cannot drive yet.
 PointSimulationResult run_track(const TrackRequest& request);
 
-/// The default options of the simulated reference rig's tracking (stage limits pan ±200°,
+/// The default options of the simulated reference rig's tracking (stage limits pan ±370°,
 /// tilt ±60°, 1 rad/s, 4 rad/s², servo gain 4/s, search spiral 10° pitch up to 34°).
 PointSimulationOptions default_point_simulation();
 

@@ -37,6 +37,14 @@ void summarise_errors(const std::vector<FrameRecord>& records, TrackingSummary& 
     }
   }
   s.mean_abs_err_mm = s.measured_points > 0 ? sum / s.measured_points : 0.0;
+  double tracking_s = 0.0;
+  int tracking_frames = 0;
+  for (const FrameRecord& r : records) {
+    if (r.result.state != servo::LockState::kTracking) continue;
+    tracking_s += r.loop_s;
+    ++tracking_frames;
+  }
+  s.tracking_rate_hz = tracking_s > 0.0 ? tracking_frames / tracking_s : 0.0;
   if (!records.empty()) {
     s.pan_min_deg = s.pan_max_deg = records.front().pan_true_rad * kRadToDeg;
     s.tilt_min_deg = s.tilt_max_deg = records.front().tilt_true_rad * kRadToDeg;
@@ -56,6 +64,7 @@ nlohmann::json to_json(const TrackingSummary& s) {
   j["frame_rate_hz"] = s.frame_rate_hz;
   j["duration_s"] = s.duration_s;
   j["rate_hz"] = s.rate_hz;
+  j["tracking_rate_hz"] = s.tracking_rate_hz;
   j["lock_lost_frames"] = s.lock_lost_frames;
   j["reacquisitions"] = s.reacquisitions;
   j["max_reacquire_s"] = s.max_reacquire_s;

@@ -6,7 +6,8 @@
 // limit_hits, frame_rate_hz, duration_s, mode. Errors are |p_measured − p_true| of the reference
 // point at the exposure time; the pixel error is |feature − goal| over the frames in Tracking.
 // rate_hz is the loop's own throughput: frames per second of wall time spent in observation +
-// control (the simulation's stage integration excluded).
+// control (rendering and the simulation's stage integration excluded); tracking_rate_hz the same
+// over the frames in Tracking (a search runs cold detections on empty frames, slower).
 #pragma once
 
 #include <Eigen/Core>
@@ -23,6 +24,7 @@ struct FrameRecord {
   Eigen::Vector3d p_true_in_ref{0, 0, 0};  ///< truth at exposure (simulations)
   double abs_err_m = 0;                    ///< |measured − true| when measured
   double pan_true_rad = 0, tilt_true_rad = 0;
+  double loop_s = 0;  ///< wall time of this frame's vision + control [s]
 };
 
 struct TrackingSummary {
@@ -31,6 +33,7 @@ struct TrackingSummary {
   double frame_rate_hz = 0;
   double duration_s = 0;
   double rate_hz = 0;
+  double tracking_rate_hz = 0;  ///< the same over the frames in Tracking only
   int lock_lost_frames = 0;
   int reacquisitions = 0;
   double max_reacquire_s = 0;
