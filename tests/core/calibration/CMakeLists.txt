@@ -11,3 +11,5 @@ omni_add_test(calibration_bundle_test SOURCES bundle_test.cpp LINK omni_calib_te
 omni_add_test(calibration_set_cost_test SOURCES set_cost_test.cpp LINK omni_calib_testkit)
 omni_add_test(calibration_file_test SOURCES calibration_file_test.cpp LINK omni_calib_testkit)
 omni_add_test(calibration_intrinsics_test SOURCES intrinsics_test.cpp LINK omni_calib_testkit)
+omni_add_test(calibration_sequence_test SOURCES sequence_calibration_test.cpp
+  LINK omni_calib_testkit omni::sim)

@@ -1,0 +1,80 @@
+// Calibration on rendered images (the simulated reference rig, core/sim): each method recovers the
+// true rig within its reported covariance.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+
+#include "core/calibration/sequence_calibration.hpp"
+#include "core/common/error.hpp"
+#include "core/geometry/axis_line_tangent.hpp"
+#include "core/sim/experiments.hpp"
+#include "core/sim/rig.hpp"
+#include "tests/core/calibration/testkit/synthetic_rig.hpp"
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+std::string render(const std::string& experiment, double step_deg) {
+  const std::string d =
+      (std::filesystem::temp_directory_path() / ("omni_calib_test_" + experiment)).string();
+  std::filesystem::remove_all(d);
+  omni::sim::RunOptions opt;
+  opt.plan.experiment = experiment;
+  opt.plan.seed = 4;
+  opt.plan.step_deg = step_deg;
+  opt.out_dir = d;
+  omni::sim::run_experiment(omni::sim::load_default_rig(), opt);
+  return d;
+}
+
+Eigen::Matrix<double, 8, 1> axis_errors(const omni::TwoAxisModel& est,
+                                        const omni::TwoAxisModel& truth) {
+  Eigen::Matrix<double, 8, 1> e;
+  e.head<4>() = omni::axis_line_minus(truth.axis1, est.axis1);
+  e.tail<4>() = omni::axis_line_minus(truth.axis2, est.axis2);
+  return e;
+}
+}  // namespace
+
+TEST_CASE("inside-out bundle on rendered static targets recovers the axes within 4 sigma") {
+  const omni::sim::Rig rig = omni::sim::load_default_rig();
+  const std::string dir = render("calib-inside", 1.0);
+  omni::SequenceCalibrationReport report;
+  const omni::Calibration cal =
+      omni::calibrate_from_sequence(dir, omni::AxisMethod::kBundleInside, {}, &report);
+  CHECK(report.skipped.empty());
+  CHECK(cal.provenance.inputs.at(0) == dir);
+  const auto e = axis_errors(cal.model, rig.stage);
+  for (int i = 0; i < 8; ++i) {
+    INFO(omni::Calibration::parameter_names()[i] << ": error " << e[i] << ", sigma "
+                                                 << cal.sigma(i));
+    CHECK(std::abs(e[i]) < 4 * cal.sigma(i));
+  }
+  // and the σ itself is sub-millimetre (several targets; RIG.md: one target gives ≈ 0.15-0.2 mm)
+  for (int i : {2, 3, 6, 7}) CHECK(cal.sigma(i) < 5e-4);
+}
+
+TEST_CASE("outside-in on rendered boards: bundle recovers the encoder model the paper ignores") {
+  const omni::sim::Rig rig = omni::sim::load_default_rig();
+  const std::string dir = render("calib-outside", 10.0);
+  omni::SequenceCalibrationOptions opt;
+  opt.board = rig.board;
+  const omni::Calibration paper = omni::calibrate_from_sequence(dir, omni::AxisMethod::kPaper, opt);
+  const omni::Calibration bundle =
+      omni::calibrate_from_sequence(dir, omni::AxisMethod::kBundleOutside, opt);
+  const double enc_bundle =
+      omni::testkit::encoder_curve_error(rig.stage.encoder1, bundle.model.encoder1, -M_PI, M_PI);
+  const double enc_paper =
+      omni::testkit::encoder_curve_error(rig.stage.encoder1, paper.model.encoder1, -M_PI, M_PI);
+  INFO("encoder-1 curve error: bundle " << enc_bundle / kDeg << " deg, paper " << enc_paper / kDeg);
+  CHECK(enc_bundle < enc_paper / 3);
+  const auto e = axis_errors(bundle.model, rig.stage);
+  for (int i = 0; i < 8; ++i) {
+    INFO(omni::Calibration::parameter_names()[i] << ": error " << e[i] << ", sigma "
+                                                 << bundle.sigma(i));
+    CHECK(std::abs(e[i]) < 4 * bundle.sigma(i));
+  }
+  // Not checked: bundle vs paper on the axes themselves. Both inherit the single link view's
+  // weak rotation about the link target (σ ≈ 0.25°, ≈ 9 mm at the axes), which dominates the
+  // axis figures of either method on one seed (docs/calibration.md "Outside-in: the link").
+}
