@@ -12,3 +12,8 @@ if(TARGET omni_tracking)
     LINK omni::tracking
     LABELS slow)
 endif()
+if(TARGET omni_tracking AND TARGET omni_drivers AND TARGET omni_emulators)
+  omni_add_test(tracking_ptu_test
+    SOURCES ptu_emulator_loop_test.cpp
+    LINK omni::tracking omni::drivers omni::emulators)
+endif()
