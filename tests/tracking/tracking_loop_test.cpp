@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 
 #include "core/common/error.hpp"
@@ -191,4 +192,30 @@ TEST_CASE("bad requests are refused with typed errors", "[tracking]") {
   r.session_path = share("trajectories/jump.json");
   r.trajectory_path.clear();
   CHECK_THROWS_AS(run_track(r), FormatError);
+}
+
+TEST_CASE("run_track on the simulated session reports the issue's JSON keys and a CSV",
+          "[tracking][cli]") {
+  TrackRequest r;
+  r.session_path = share("sessions/sim-paper-2024.json");
+  r.trajectory_path = share("trajectories/jump.json");
+  r.mode = "point";
+  const PointSimulationResult res = run_track(r);
+  const nlohmann::json j = to_json(res.summary);
+  for (const char* key : {"frames", "rate_hz", "lock_lost_frames", "reacquisitions",
+                          "mean_abs_err_mm", "max_abs_err_mm", "max_pixel_error_px"}) {
+    CHECK(j.contains(key));
+  }
+  CHECK(j["frames"] == 270);
+  CHECK(j["reacquisitions"] == 1);
+  CHECK(j["mode"] == "point");
+  const std::string csv = std::string(std::getenv("OMNI_BINARY_DIR")) + "/track_points.csv";
+  write_points_csv(csv, res.records);
+  std::ifstream in(csv);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) ++lines;
+  CHECK(lines == 271);  // header + one row per frame
+  r.mode = "bogus";
+  CHECK_THROWS_AS(run_track(r), InvalidArgument);
 }
