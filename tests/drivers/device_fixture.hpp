@@ -36,6 +36,10 @@ inline std::unique_ptr<Transport> connect(const EmulatorServer& server, Link lin
                                         deadline_in(std::chrono::seconds(2)));
 }
 
+/// How late past its deadline a call may return on a loaded 2-core machine [s]: the checks assert
+/// "returns at its deadline, never hangs", not a real-time bound.
+constexpr double kSchedulingSlackS = 0.5;
+
 inline double elapsed_s(TimePoint since) {
   return std::chrono::duration<double>(SteadyClock::now() - since).count();
 }

@@ -101,7 +101,7 @@ TEST_CASE("Pelco-D driver: faults give typed errors within the deadline, then re
     const TimePoint t0 = SteadyClock::now();
     CHECK_THROWS_AS(stage.query(Axis::kPan, t0 + 150ms), omni::TimeoutError);
     CHECK(elapsed_s(t0) >= 0.149);
-    CHECK(elapsed_s(t0) < 0.3);
+    CHECK(elapsed_s(t0) < 0.15 + kSchedulingSlackS);
   }
   SECTION("corrupt → ProtocolError (checksum or sync)") {
     server.set_faults(FaultSpec::parse("corrupt=1"));

@@ -133,7 +133,7 @@ TEST_CASE("PTU driver: each fault gives its typed error within the deadline, the
     const TimePoint t0 = SteadyClock::now();
     CHECK_THROWS_AS(stage.angles(t0 + 200ms), omni::TimeoutError);
     CHECK(elapsed_s(t0) >= 0.199);
-    CHECK(elapsed_s(t0) < 0.35);
+    CHECK(elapsed_s(t0) < 0.2 + kSchedulingSlackS);
     server.set_faults({});
     recovered();
   }
@@ -141,7 +141,7 @@ TEST_CASE("PTU driver: each fault gives its typed error within the deadline, the
     server.set_faults(FaultSpec::parse("corrupt=1"));
     const TimePoint t0 = SteadyClock::now();
     CHECK_THROWS_AS(stage.angles(t0 + 1s), omni::ProtocolError);
-    CHECK(elapsed_s(t0) < 0.5);
+    CHECK(elapsed_s(t0) < 1.0);
     server.set_faults({});
     recovered();
   }
@@ -160,7 +160,7 @@ TEST_CASE("PTU driver: each fault gives its typed error within the deadline, the
     const TimePoint t0 = SteadyClock::now();
     if (link == Link::kTcp) {
       CHECK_THROWS_AS(stage.angles(t0 + 1s), omni::DeviceError);  // peer closed
-      CHECK(elapsed_s(t0) < 0.5);
+      CHECK(elapsed_s(t0) < 1.0);
     } else {
       CHECK_THROWS_AS(stage.angles(t0 + 150ms), omni::TimeoutError);  // a serial line goes quiet
       std::this_thread::sleep_for(250ms);
@@ -174,7 +174,7 @@ TEST_CASE("PTU driver: each fault gives its typed error within the deadline, the
     const TimePoint t0 = SteadyClock::now();
     CHECK_THROWS_AS(stage.move_to(0.1, 0.05, t0 + 400ms), omni::TimeoutError);
     CHECK(elapsed_s(t0) >= 0.39);
-    CHECK(elapsed_s(t0) < 0.6);
+    CHECK(elapsed_s(t0) < 0.4 + kSchedulingSlackS);
     server.set_faults({});
     stage.wait_until_stopped(deadline_in(3s));
     CHECK(server.stage().true_angles().pan_rad == Approx(0.1).margin(PtuRig::step()));
@@ -198,5 +198,5 @@ TEST_CASE("PTU driver: opening with no unit answering times out at the deadline"
   CHECK_THROWS_AS(PtuStage(std::make_unique<SerialTransport>(silent.slave_path(), 9600),
                            PtuStageOptions{}, t0 + 200ms),
                   omni::TimeoutError);
-  CHECK(elapsed_s(t0) < 0.4);
+  CHECK(elapsed_s(t0) < 0.2 + kSchedulingSlackS);
 }

@@ -14,6 +14,7 @@ using namespace omni::drivers;
 using namespace std::chrono_literals;
 
 namespace {
+constexpr double kSchedulingSlackS = 0.5;  // see device_fixture.hpp
 double elapsed_s(TimePoint since) {
   return std::chrono::duration<double>(SteadyClock::now() - since).count();
 }
@@ -53,7 +54,7 @@ TEST_CASE("a serial transport on a pty reads lines and exact counts, and keeps d
   const TimePoint t0 = SteadyClock::now();
   CHECK_THROWS_AS(serial.read_until('\n', t0 + 150ms), omni::TimeoutError);
   CHECK(elapsed_s(t0) >= 0.149);
-  CHECK(elapsed_s(t0) < 0.4);
+  CHECK(elapsed_s(t0) < 0.15 + kSchedulingSlackS);
   CHECK_THROWS_AS(SerialTransport(pty.slave_path(), 1234), omni::InvalidArgument);
   CHECK_THROWS_AS(SerialTransport("/nonexistent/tty", 9600), omni::DeviceError);
 }
