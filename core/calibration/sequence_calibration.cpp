@@ -1,6 +1,7 @@
 #include "core/calibration/sequence_calibration.hpp"
 
 #include <algorithm>
+#include <future>
 #include <map>
 #include <set>
 
@@ -89,41 +90,64 @@ OutsideInData outside_in_from_sequence(const std::string& dir, const Checkerboar
   d.link_camera = 0;
   std::vector<int> link_main_ids, link_aux_ids;
   std::vector<Eigen::Vector2d> link_main_px, link_aux_px;
-  size_t done = 0;
-  for (const io::SequenceFrame& f : l.seq.frames) {
-    ++done;
-    const bool sweep = f.tag == "axis1" || f.tag == "axis2";
-    const bool link = f.tag == "link" && (f.camera == "main" || f.camera == "aux1");
-    if (!sweep && !link) continue;
+  // Detection in parallel pairs (each frame is independent), results appended in manifest order.
+  struct Detected {
+    bool ok = false;
+    std::string why;
+    BoardView view;
+    vision::TargetObservation link;
+  };
+  auto detect = [&](const io::SequenceFrame& f) {
+    Detected r;
     try {
       const vision::CameraModel& cam = l.cameras.at(f.camera);
       const vpImage<unsigned char> img = vision::read_grey_image(l.seq.path_of(f.image), cam);
-      if (sweep) {
-        const int a = aux_index(f.camera);
-        if (a < 0) {
-          skip(report, f, "a sweep frame of a camera that is not auxiliary");
-          continue;
-        }
-        BoardView v;
-        v.camera = a;
-        v.step = f.step;
-        v.sweep_axis = f.tag == "axis1" ? 1 : 2;
-        v.pan_reading_rad = f.pan_reading_rad;
-        v.tilt_reading_rad = f.tilt_reading_rad;
-        v.corners_px = detect_checkerboard(img.bitmap, img.getWidth(), img.getHeight(), board);
-        d.views.push_back(std::move(v));
+      if (f.tag == "link") {
+        r.link = vision::detect_dot_target(img, cam.params, l.target);
       } else {
-        const vision::TargetObservation obs = vision::detect_dot_target(img, cam.params, l.target);
-        (f.camera == "main" ? link_main_ids : link_aux_ids) = obs.dot_index;
-        (f.camera == "main" ? link_main_px : link_aux_px) = obs.centres_px;
+        r.view.camera = aux_index(f.camera);
+        if (r.view.camera < 0) {
+          r.why = "a sweep frame of a camera that is not auxiliary";
+          return r;
+        }
+        r.view.step = f.step;
+        r.view.sweep_axis = f.tag == "axis1" ? 1 : 2;
+        r.view.pan_reading_rad = f.pan_reading_rad;
+        r.view.tilt_reading_rad = f.tilt_reading_rad;
+        r.view.corners_px = detect_checkerboard(img.bitmap, img.getWidth(), img.getHeight(), board);
       }
-      if (report) report->frames_used++;
-    } catch (const NotVisibleError& e) {
-      skip(report, f, e.what());
-    } catch (const FormatError& e) {
-      skip(report, f, e.what());
+      r.ok = true;
+    } catch (const std::exception& e) {
+      r.why = e.what();
     }
-    if (progress) progress(done, l.seq.frames.size());
+    return r;
+  };
+  std::vector<const io::SequenceFrame*> frames;
+  for (const io::SequenceFrame& f : l.seq.frames) {
+    const bool sweep = f.tag == "axis1" || f.tag == "axis2";
+    const bool link = f.tag == "link" && (f.camera == "main" || f.camera == "aux1");
+    if (sweep || link) frames.push_back(&f);
+  }
+  for (size_t b = 0; b < frames.size(); b += 2) {
+    std::future<Detected> second;
+    if (b + 1 < frames.size()) second = std::async(std::launch::async, detect, *frames[b + 1]);
+    std::vector<Detected> got{detect(*frames[b])};
+    if (second.valid()) got.push_back(second.get());
+    for (size_t i = 0; i < got.size(); ++i) {
+      const io::SequenceFrame& f = *frames[b + i];
+      Detected& r = got[i];
+      if (!r.ok) {
+        skip(report, f, r.why);
+      } else if (f.tag == "link") {
+        (f.camera == "main" ? link_main_ids : link_aux_ids) = r.link.dot_index;
+        (f.camera == "main" ? link_main_px : link_aux_px) = r.link.centres_px;
+        if (report) report->frames_used++;
+      } else {
+        d.views.push_back(std::move(r.view));
+        if (report) report->frames_used++;
+      }
+      if (progress) progress(b + i + 1, frames.size());
+    }
   }
   // The link points: dots seen by both cameras.
   const std::vector<Eigen::Vector3d> dots = l.target.dots_in_target();
