@@ -1,6 +1,7 @@
 #include "drivers/transport/fd_transport.hpp"
 
 #include <poll.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -51,7 +52,10 @@ void FdTransport::write(std::string_view bytes, Deadline deadline) {
   const int fd = ensure_open();
   std::size_t done = 0;
   while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    // send() with MSG_NOSIGNAL on sockets: a peer that has gone away is an EPIPE error here,
+    // not a SIGPIPE that would kill the host process; plain write() for terminals.
+    ssize_t n = ::send(fd, bytes.data() + done, bytes.size() - done, MSG_NOSIGNAL);
+    if (n < 0 && errno == ENOTSOCK) n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n > 0) {
       done += static_cast<std::size_t>(n);
       continue;

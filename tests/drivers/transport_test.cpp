@@ -2,7 +2,9 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
+
 #include <catch2/catch.hpp>
+#include <thread>
 
 #include "core/common/error.hpp"
 #include "drivers/transport/fake_transport.hpp"
@@ -80,6 +82,16 @@ TEST_CASE("a TCP transport connects, reads, and reports a closed peer", "[transp
   ::close(peer);
   CHECK_THROWS_AS(tcp.read_until('\n', deadline_in(1s)), omni::DeviceError);
   CHECK_THROWS_AS(tcp.write("PP ", deadline_in(1s)), omni::DeviceError);  // closed now
+  // Writing to a peer that has closed is a DeviceError, never a SIGPIPE.
+  TcpTransport again("127.0.0.1", port, deadline_in(1s));
+  const int peer2 = ::accept(listener, nullptr, nullptr);
+  ::close(peer2);
+  std::this_thread::sleep_for(20ms);
+  CHECK_THROWS_AS(
+      [&] {
+        for (int i = 0; i < 100; ++i) again.write("PP ", deadline_in(1s));
+      }(),
+      omni::DeviceError);
   ::close(listener);
   CHECK_THROWS_AS(TcpTransport("127.0.0.1", port, deadline_in(1s)), omni::DeviceError);
   CHECK_THROWS_AS(TcpTransport("127.0.0.1", 70000, deadline_in(1s)), omni::InvalidArgument);
