@@ -179,32 +179,53 @@ InsideOutData inside_out_from_sequence(const std::string& dir, SequenceCalibrati
   d.camera = from_visp(cam.params);
   std::map<std::string, int> target_of_tag;
   const std::vector<Eigen::Vector3d> dots = l.target.dots_in_target();
-  size_t done = 0;
+  std::vector<const io::SequenceFrame*> frames;
   for (const io::SequenceFrame& f : l.seq.frames) {
-    ++done;
-    if (f.camera != "main" || f.tag == "link") continue;
+    if (f.camera == "main" && f.tag != "link") frames.push_back(&f);
+  }
+  struct Detected {
+    bool ok = false;
+    std::string why;
+    vision::TargetObservation obs;
+  };
+  auto detect = [&](const io::SequenceFrame& f) {
+    Detected r;
     try {
       const vpImage<unsigned char> img = vision::read_grey_image(l.seq.path_of(f.image), cam);
-      const vision::TargetObservation obs = vision::detect_dot_target(img, cam.params, l.target);
-      auto it = target_of_tag.find(f.tag);
-      if (it == target_of_tag.end()) {
-        it = target_of_tag.emplace(f.tag, static_cast<int>(d.targets.size())).first;
-        d.targets.push_back(dots);
-      }
-      TargetView v;
-      v.target = it->second;
-      v.pan_reading_rad = f.pan_reading_rad;
-      v.tilt_reading_rad = f.tilt_reading_rad;
-      v.point_ids = obs.dot_index;
-      v.points_px = obs.centres_px;
-      d.views.push_back(std::move(v));
-      if (report) report->frames_used++;
-    } catch (const NotVisibleError& e) {
-      skip(report, f, e.what());
-    } catch (const FormatError& e) {
-      skip(report, f, e.what());
+      r.obs = vision::detect_dot_target(img, cam.params, l.target);
+      r.ok = true;
+    } catch (const std::exception& e) {
+      r.why = e.what();
     }
-    if (progress) progress(done, l.seq.frames.size());
+    return r;
+  };
+  // Detection two frames at a time (independent frames), results in manifest order.
+  for (size_t b = 0; b < frames.size(); b += 2) {
+    std::future<Detected> second;
+    if (b + 1 < frames.size()) second = std::async(std::launch::async, detect, *frames[b + 1]);
+    std::vector<Detected> got{detect(*frames[b])};
+    if (second.valid()) got.push_back(second.get());
+    for (size_t i = 0; i < got.size(); ++i) {
+      const io::SequenceFrame& f = *frames[b + i];
+      if (!got[i].ok) {
+        skip(report, f, got[i].why);
+      } else {
+        auto it = target_of_tag.find(f.tag);
+        if (it == target_of_tag.end()) {
+          it = target_of_tag.emplace(f.tag, static_cast<int>(d.targets.size())).first;
+          d.targets.push_back(dots);
+        }
+        TargetView v;
+        v.target = it->second;
+        v.pan_reading_rad = f.pan_reading_rad;
+        v.tilt_reading_rad = f.tilt_reading_rad;
+        v.point_ids = got[i].obs.dot_index;
+        v.points_px = got[i].obs.centres_px;
+        d.views.push_back(std::move(v));
+        if (report) report->frames_used++;
+      }
+      if (progress) progress(b + i + 1, frames.size());
+    }
   }
   if (d.views.empty()) throw CalibrationError(dir + ": no target seen in any main-camera frame");
   return d;
