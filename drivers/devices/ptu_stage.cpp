@@ -166,6 +166,22 @@ void PtuStage::do_start_move_to(double pan_rad, double tilt_rad, Deadline deadli
   tilt_.target_steps = tc;
 }
 
+void PtuStage::move_to_slaved(double pan_rad, double tilt_rad, Deadline deadline) {
+  check_in_limits(pan_rad, tilt_rad);
+  ensure_mode(ControlMode::kPosition, deadline);
+  const long p = std::clamp(ptu::steps_from_radians(pan_rad, pan_.arcsec_per_step), pan_.min_steps,
+                            pan_.max_steps);
+  const long t = std::clamp(ptu::steps_from_radians(tilt_rad, tilt_.arcsec_per_step),
+                            tilt_.min_steps, tilt_.max_steps);
+  command(Op::kS, std::nullopt, deadline);
+  command(Op::kPP, p, deadline);
+  command(Op::kTP, t, deadline);
+  pan_.target_steps = p;
+  tilt_.target_steps = t;
+  command(Op::kA, std::nullopt, deadline);  // answered when the motion has ended
+  command(Op::kI, std::nullopt, deadline);
+}
+
 void PtuStage::wait_until_stopped(Deadline deadline) {
   for (;;) {
     bool done = true;

@@ -50,6 +50,10 @@ class PtuStage : public Stage {
 
   /// Sends one command and returns its checked reply (see the error list above).
   ptu::Reply command(ptu::Op op, std::optional<long> argument, Deadline deadline);
+  /// A coordinated move in slaved mode: S, PP, TP, then A, which the unit answers when both axes
+  /// have arrived; then back to I. Limits as for move_to. On a TimeoutError the unit may still be
+  /// awaiting the motion, and its next replies queue behind it.
+  void move_to_slaved(double pan_rad, double tilt_rad, Deadline deadline);
   /// Re-opens the transport and runs the init sequence again.
   void reconnect(Deadline deadline);
   /// Resolution [arc-seconds per position] read from the unit.

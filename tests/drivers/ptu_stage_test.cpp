@@ -74,6 +74,23 @@ TEST_CASE("PTU driver: init reads resolution and limits; a move reads back withi
   CHECK(std::abs(t2.tilt_rad - (read.tilt_rad + 0.02)) <= step + read_bound);
 }
 
+TEST_CASE("PTU driver: a slaved move (S, PP, TP, A) returns when the unit says it has ended",
+          "[ptu][device]") {
+  const Link link = GENERATE(Link::kPty, Link::kTcp);
+  INFO(link_name(link));
+  PtuRig rig(link, false);
+  rig.stage->move_to_slaved(-0.15, 0.08, deadline_in(5s));
+  // A is answered only at the end of the motion: both axes have arrived when the call returns.
+  CHECK_FALSE(rig.server->stage().moving(Axis::kPan));
+  CHECK_FALSE(rig.server->stage().moving(Axis::kTilt));
+  const AngleReading truth = rig.server->stage().true_angles();
+  CHECK(std::abs(truth.pan_rad + 0.15) <= 0.5 * PtuRig::step() + 1e-12);
+  CHECK(std::abs(truth.tilt_rad - 0.08) <= 0.5 * PtuRig::step() + 1e-12);
+  // Back in immediate mode: a plain move starts at once.
+  rig.stage->move_to(0.0, 0.0, deadline_in(5s));
+  CHECK(std::abs(rig.server->stage().true_angles().pan_rad) < 1e-12);
+}
+
 TEST_CASE("PTU driver: limits are refused locally and by the unit", "[ptu][device][limits]") {
   const Link link = GENERATE(Link::kPty, Link::kTcp);
   INFO(link_name(link));
