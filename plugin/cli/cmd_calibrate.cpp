@@ -65,9 +65,13 @@ int run_axes(const CalibrateArgs& a) {
   std::printf("calibrate axes: method %s, %zu frames used, %zu skipped, rms %.4f px -> %s\n",
               omni::axis_method_name(method), report.frames_used, report.skipped.size(),
               cal.residuals.rms_px, a.out.c_str());
-  std::printf("  residuals: %d points, rms %.4f px, max %.3f px, %d outliers, sigma %.4f px\n",
-              cal.residuals.observations, cal.residuals.rms_px, cal.residuals.max_px,
-              cal.residuals.outliers, cal.residuals.pixel_sigma_px);
+  std::printf("  residuals: %d points, rms %.4f px, max %.3f px", cal.residuals.observations,
+              cal.residuals.rms_px, cal.residuals.max_px);
+  if (cal.residuals.pixel_sigma_px > 0) {
+    std::printf(", %d outliers, sigma %.4f px", cal.residuals.outliers,
+                cal.residuals.pixel_sigma_px);
+  }
+  std::printf("\n");
   for (int k = 0; k < 2; ++k) {
     const omni::AxisLine& l = k == 0 ? m.axis1 : m.axis2;
     std::printf("  axis %d: direction (%.6f, %.6f, %.6f), point (%.3f, %.3f, %.3f) mm", k + 1,
