@@ -4,7 +4,7 @@ PRESET ?= release
 BUILD  := build/$(PRESET)
 JOBS   ?= $(shell nproc)
 
-.PHONY: all deps configure build test test-asan bench install format clean
+.PHONY: all deps configure build test test-asan bench demo install format clean
 
 all: build
 
@@ -22,6 +22,11 @@ test: build
 
 test-asan:
 	@$(MAKE) --no-print-directory test PRESET=asan
+
+demo: deps
+	@cmake --preset $(PRESET) >/dev/null
+	@cmake --build --preset $(PRESET) -j $(JOBS) --target omnimeter
+	@$(BUILD)/plugin/cli/omnimeter demo
 
 bench: build
 	@mkdir -p $(BUILD)/bench

@@ -4,6 +4,9 @@
 #include <visp3/core/vpException.h>
 #include <visp3/core/vpXmlParserCamera.h>
 
+#include <iostream>
+#include <mutex>
+
 #include <cmath>
 #include <fstream>
 #include <opencv2/core.hpp>
@@ -47,8 +50,20 @@ CameraModel load_camera_xml(const std::string& path, const std::string& camera_n
   vpXmlParserCamera parser;
   int status = vpXmlParserCamera::SEQUENCE_ERROR;
   try {
-    status =
-        parser.parse(out.params, path, name, vpCameraParameters::perspectiveProjWithDistortion);
+    // ViSP's parser reports "Found camera with name ..." on std::cout; a library must not write
+    // to the host's standard output, so the stream is muted for the call.
+    static std::mutex cout_mutex;
+    const std::lock_guard<std::mutex> lock(cout_mutex);
+    std::ostringstream sink;
+    std::streambuf* const saved = std::cout.rdbuf(sink.rdbuf());
+    try {
+      status =
+          parser.parse(out.params, path, name, vpCameraParameters::perspectiveProjWithDistortion);
+    } catch (...) {
+      std::cout.rdbuf(saved);
+      throw;
+    }
+    std::cout.rdbuf(saved);
   } catch (const vpException& e) {
     throw FormatError(path, "", std::string("not a ViSP camera XML file: ") + e.getMessage());
   }

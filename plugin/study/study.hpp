@@ -1,0 +1,48 @@
+// The accuracy study (RIG.md "Experiments", docs/accuracy.md): render the reference rig's
+// sequences, calibrate with the seed's method and with the bundle, measure, and score everything
+// against the simulation's truth. The seed's method and ours always run on the same images.
+//
+//   T1   axis calibration: direction, position and transfer errors of both axes, encoder model
+//   T2   rail test: errors of the 9 distances from the first position (the seed's Table 2)
+//   R29  room test: errors of adjacent-position distances and of x, y, z per position
+//   V7   length test: 5 lengths × 7 lines, largest |Δl| and the A + L/K line
+//
+// Methods compared: "paper" = the seed's calibration (PCA + Kåsa) and measurement (P4P on the four
+// corner dots, centroids as centres); "bundle" = bundle calibration (outside-in) and all dots with
+// the perspective-bias correction. The ablation crosses calibration × pose method.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace omni::study {
+
+struct StudyOptions {
+  std::string experiment = "T2";  ///< "T1", "T2", "R29" or "V7"
+  int seeds = 20;                 ///< independent repetitions (renders, noise, calibrations)
+  uint64_t first_seed = 1;
+  std::string rig_path;         ///< "" = share/rigs/paper-2024.json
+  std::string work_dir;         ///< where sequences are rendered ("" = a temporary folder)
+  bool keep_images = false;     ///< keep the rendered sequences (else removed per seed)
+  double calib_step_deg = 2.0;  ///< outside-in sweep step (the seed: 1°)
+  int threads = 2;              ///< rendering threads
+  /// (what is being done, seed index, seeds total): called from the calling thread.
+  std::function<void(const std::string&, int, int)> progress;
+  /// Throws InvalidArgument naming the bad field.
+  void check() const;
+};
+
+/// Runs the study; returns the JSON document (keys: docs/accuracy.md). Throws omni::Error on a
+/// failure that leaves no result (a seed whose calibration fails is recorded and skipped).
+nlohmann::json run_study(const StudyOptions& options);
+
+/// The human-readable table of a study's JSON (what `omnimeter study` prints).
+std::string format_study(const nlohmann::json& result);
+
+/// The demo's table: per rail distance, the true value, ours, the seed's method, both errors
+/// (from a T2 result with one seed).
+std::string format_demo_table(const nlohmann::json& result);
+
+}  // namespace omni::study

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# The command line end to end: simulate → calibrate axes → measure → resume after a kill →
+# bad input. Every check can fail; the script stops at the first that does.
+set -euo pipefail
+omni="$1"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# 1. Render a coarse outside-in calibration run and the rail test.
+"$omni" simulate --experiment calib-outside --step-deg 10 --seed 7 --out "$work/co" >/dev/null
+"$omni" simulate --experiment T2 --seed 7 --out "$work/t2" >/dev/null
+[ -f "$work/t2/manifest.json" ] || fail "simulate wrote no manifest"
+
+# 2. Calibrate with both methods; each writes a versioned calibration file.
+for m in paper bundle; do
+  "$omni" calibrate axes --sequence "$work/co" --method $m --out "$work/cal-$m.json" >/dev/null
+  grep -q '"omnimeter.calibration"' "$work/cal-$m.json" || fail "calibration file ($m) lacks its format"
+done
+
+# 3. Measure the rail: one row per frame, all measured.
+"$omni" measure --calibration "$work/cal-bundle.json" --sequence "$work/t2" --out "$work/p.csv" \
+  --json "$work/p.json" >/dev/null
+rows=$(($(wc -l <"$work/p.csv") - 1))
+[ "$rows" -eq 10 ] || fail "expected 10 measured rows, got $rows"
+ok=$(tail -n +2 "$work/p.csv" | cut -d, -f5 | grep -c '^ok$' || true)
+[ "$ok" -eq 10 ] || fail "expected 10 ok rows, got $ok"
+grep -q '"omnimeter.points"' "$work/p.json" || fail "points JSON lacks its format"
+
+# 4. Killed mid-run: the CSV holds the header and 4 rows, the last one torn; --resume finishes it
+#    and the result is byte-identical to the uninterrupted run.
+head -n 5 "$work/p.csv" >"$work/r.csv"
+sed -n 6p "$work/p.csv" | cut -c1-20 | tr -d '\n' >>"$work/r.csv"
+"$omni" measure --calibration "$work/cal-bundle.json" --sequence "$work/t2" --out "$work/r.csv" \
+  --resume >/dev/null
+cmp -s "$work/p.csv" "$work/r.csv" || fail "--resume did not reproduce the uninterrupted run"
+
+# 5. Bad input: a clear one-line error naming what was wrong, a non-zero exit, never a crash.
+set +e
+out=$("$omni" measure --calibration "$work/nope.json" --sequence "$work/t2" --out "$work/x.csv" 2>&1)
+code=$?
+set -e
+[ $code -ne 0 ] && [ $code -lt 128 ] || fail "missing calibration: exit code $code"
+echo "$out" | grep -q "nope.json" || fail "missing calibration: message does not name the file: $out"
+
+sed 's/"pan_deg": *[-0-9.e]*/"pan_deg": "abc"/' "$work/t2/manifest.json" >"$work/m.json"
+mv "$work/m.json" "$work/t2/manifest.json"
+set +e
+out=$("$omni" measure --calibration "$work/cal-bundle.json" --sequence "$work/t2" --out "$work/y.csv" 2>&1)
+code=$?
+set -e
+[ $code -ne 0 ] && [ $code -lt 128 ] || fail "non-numeric angle: exit code $code"
+echo "$out" | grep -q "pan_deg" || fail "non-numeric angle: message does not name the field: $out"
+
+echo "cli end to end: all checks passed"
