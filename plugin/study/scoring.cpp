@@ -8,34 +8,8 @@
 
 namespace omni::study {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kChi2_3_95 = 7.814727903251178;
 }  // namespace
-
-AxisErrors axis_errors(const AxisLine& estimated, const AxisLine& truth) {
-  AxisErrors e;
-  const double c = std::clamp(estimated.direction.dot(truth.direction), -1.0, 1.0);
-  e.direction_deg = std::acos(c) * 180.0 / kPi;
-  e.position_mm = estimated.distance_to(truth.point) * 1e3;
-  // A point 2 m from the true axis, off its point nearest the stage, in a direction normal to it.
-  Eigen::Vector3d normal = truth.direction.cross(Eigen::Vector3d::UnitZ());
-  if (normal.norm() < 1e-6) normal = truth.direction.cross(Eigen::Vector3d::UnitX());
-  const Eigen::Vector3d p = truth.point + 2.0 * normal.normalized();
-  const double theta = 30.0 * kPi / 180.0;
-  e.transfer_mm = (estimated.motion(theta) * p - truth.motion(theta) * p).norm() * 1e3;
-  return e;
-}
-
-double encoder_model_error_deg(const EncoderModel& estimated, const EncoderModel& truth,
-                               double lo_rad, double hi_rad) {
-  double worst = 0;
-  const int n = 720;
-  for (int i = 0; i <= n; ++i) {
-    const double r = lo_rad + (hi_rad - lo_rad) * i / n;
-    worst = std::max(worst, std::abs(estimated.true_from_reading(r) - truth.true_from_reading(r)));
-  }
-  return worst * 180.0 / kPi;
-}
 
 double ErrorStats::mean_abs_mm() const {
   if (errors_m.empty()) return 0;

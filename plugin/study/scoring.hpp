@@ -1,29 +1,14 @@
-// Scoring measurements against the simulation's truth (docs/accuracy.md): axis errors (T1),
-// distance errors (T2, R29, V7), the A + L/K line, and the uncertainty checks (coverage of the 95 %
-// ellipsoid and the normalised error eᵀΣ⁻¹e, which should follow χ²(3)).
-// Inside: metres and radians; the *_mm / *_deg names are what the study reports.
+// Scoring measurements against the simulation's truth (docs/accuracy.md; the T1 axis figures
+// are core/calibration/calibration_metrics.hpp): distance errors (T2, R29, V7), the A + L/K line,
+// and the uncertainty checks (coverage of the 95 % ellipsoid and the normalised error eᵀΣ⁻¹e, which
+// should follow χ²(3)). Inside: metres and radians; the *_mm / *_deg names are what the study
+// reports.
 #pragma once
 
 #include <Eigen/Core>
 #include <vector>
 
-#include "core/geometry/axis_line.hpp"
-#include "core/kinematics/encoder_model.hpp"
-
 namespace omni::study {
-
-/// How far an estimated axis is from the true one (RIG.md "T1").
-struct AxisErrors {
-  double direction_deg = 0;  ///< angle between the directions
-  double position_mm =
-      0;  ///< distance from the true line's point nearest the stage to the estimate
-  double transfer_mm = 0;  ///< where a point 2 m out lands after 30° about estimate vs truth
-};
-AxisErrors axis_errors(const AxisLine& estimated, const AxisLine& truth);
-
-/// Largest |E_est(r) − E_true(r)| over readings in [lo, hi] [deg].
-double encoder_model_error_deg(const EncoderModel& estimated, const EncoderModel& truth,
-                               double lo_rad, double hi_rad);
 
 /// Running statistics of signed errors.
 struct ErrorStats {

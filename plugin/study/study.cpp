@@ -5,10 +5,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 
 #include "core/calibration/bundle.hpp"
+#include "core/calibration/calibration_metrics.hpp"
 #include "core/calibration/paper_method.hpp"
 #include "core/calibration/sequence_calibration.hpp"
 #include "core/common/error.hpp"
@@ -283,7 +285,7 @@ class Study {
   // --- T1 ---------------------------------------------------------------------------------
 
   struct T1Score {
-    std::array<ErrorStats, 6> axis;  // dir [rad→ stored as deg·1e-3], pos, transfer per axis
+    std::array<std::vector<double>, 6> axis;  // direction [deg], position, transfer [mm] per axis
     std::vector<double> encoder_err_deg, encoder_err_over_sigma;
     int n = 0;
   };
@@ -315,11 +317,11 @@ class Study {
     json j = {{"seed", seed}};
     auto one = [&](const char* name, const Calibration& c, bool encoder) {
       T1Score& t = t1_[name];
-      const AxisErrors e1 = axis_errors(c.model.axis1, rig_.stage.axis1);
-      const AxisErrors e2 = axis_errors(c.model.axis2, rig_.stage.axis2);
-      const double v[6] = {e1.direction_deg, e1.position_mm, e1.transfer_mm,
-                           e2.direction_deg, e2.position_mm, e2.transfer_mm};
-      for (int i = 0; i < 6; ++i) t.axis[i].add(v[i] * 1e-3);  // stats report ×1e3
+      const omni::AxisErrors e1 = omni::axis_errors(c.model.axis1, rig_.stage.axis1);
+      const omni::AxisErrors e2 = omni::axis_errors(c.model.axis2, rig_.stage.axis2);
+      const double v[6] = {e1.direction_err_deg, e1.position_err_mm, e1.transfer_err_mm,
+                           e2.direction_err_deg, e2.position_err_mm, e2.transfer_err_mm};
+      for (int i = 0; i < 6; ++i) t.axis[i].push_back(v[i]);
       json m = {{"axis1_dir_err_deg", v[0]},     {"axis1_pos_err_mm", v[1]},
                 {"axis1_transfer_err_mm", v[2]}, {"axis2_dir_err_deg", v[3]},
                 {"axis2_pos_err_mm", v[4]},      {"axis2_transfer_err_mm", v[5]}};
@@ -346,7 +348,11 @@ class Study {
     json out = json::object();
     for (const auto& [name, t] : t1_) {
       json m = {{"seeds", t.n}};
-      for (int i = 0; i < 6; ++i) m[keys[i]] = t.axis[i].mean_abs_mm();
+      for (int i = 0; i < 6; ++i) {
+        double sum = 0;
+        for (double x : t.axis[i]) sum += x;
+        m[keys[i]] = t.axis[i].empty() ? 0.0 : sum / t.axis[i].size();
+      }
       if (!t.encoder_err_deg.empty()) {
         double s = 0, worst_ratio = 0;
         for (double e : t.encoder_err_deg) s += e;
