@@ -37,15 +37,14 @@ std::string format_study(const json& r) {
   out += fmt::format("{:<28} {:>14} {:>14} {:>10} {:>12} {:>10}\n", "calibration/pose",
                      "mean |e| mm", "max |e| mm", "points", "coverage95", "NEES");
   const json& methods = r["methods"];
-  for (const char* name : {"paper", "bundle"}) {
+  for (const char* name : {"paper", "bundle", "bundle_inside"}) {
     if (!methods.contains(name)) continue;
     const json& m = methods[name];
-    out += fmt::format(
-        "{:<28} {:>14.4f} {:>14.4f} {:>10} {:>12} {:>10}\n",
-        std::string(name) + (std::string(name) == "paper" ? " (seed's method)" : " (ours)"),
-        num(m, "mean_abs_err_mm"), num(m, "max_abs_err_mm"), m.value("points", 0),
-        m.contains("coverage95") ? fmt::format("{:.3f}", num(m, "coverage95")) : "-",
-        m.contains("nees_mean") ? fmt::format("{:.2f}", num(m, "nees_mean")) : "-");
+    out += fmt::format("{:<28} {:>14.4f} {:>14.4f} {:>10} {:>12} {:>10}\n",
+                       std::string(name) + (std::string(name) == "paper" ? " (seed's)" : " (ours)"),
+                       num(m, "mean_abs_err_mm"), num(m, "max_abs_err_mm"), m.value("points", 0),
+                       m.contains("coverage95") ? fmt::format("{:.3f}", num(m, "coverage95")) : "-",
+                       m.contains("nees_mean") ? fmt::format("{:.2f}", num(m, "nees_mean")) : "-");
   }
   if (r.contains("ablation")) {
     out += "ablation (calibration/pose):\n";
@@ -87,6 +86,11 @@ std::string format_demo_table(const json& r) {
       "mean |error|: ours {:.3f} mm, the seed's method {:.3f} mm (the seed reports "
       "0.36 mm on its rig)\n",
       num(m["bundle"], "mean_abs_err_mm"), num(m["paper"], "mean_abs_err_mm"));
+  if (m.contains("bundle_inside")) {
+    out +=
+        fmt::format("with the inside-out bundle (main camera alone, static targets): {:.3f} mm\n",
+                    num(m["bundle_inside"], "mean_abs_err_mm"));
+  }
   if (m["bundle"].contains("coverage95")) {
     out += fmt::format(
         "our uncertainty: {:.0f} % of points inside their 95 % ellipsoid, mean "

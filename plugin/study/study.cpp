@@ -43,7 +43,7 @@ const PoseVariant kPoseVariants[] = {
 struct SeedCalibrations {
   Calibration paper;
   Calibration bundle;                        // outside-in
-  std::optional<Calibration> bundle_inside;  // T1 only
+  std::optional<Calibration> bundle_inside;  // from the calib-inside run (no aux cameras)
 };
 
 // What a study accumulates for one (calibration, pose) pair over all seeds.
@@ -137,7 +137,7 @@ class Study {
     c.paper = calibrate_paper(data);
     report("calibrate bundle", s);
     c.bundle = calibrate_bundle_outside_in(data);
-    if (opt_.experiment == "T1") {
+    {
       const std::string inside = render("calib-inside", seed, dir, s);
       report("calibrate bundle inside-out", s);
       const InsideOutData d2 = inside_out_from_sequence(inside);
@@ -154,7 +154,8 @@ class Study {
     json seed_json = {{"seed", seed}};
     for (const auto& [cal_name, cal_ptr] :
          {std::pair<const char*, const Calibration*>{"paper", &cal.paper},
-          {"bundle", &cal.bundle}}) {
+          {"bundle", &cal.bundle},
+          {"bundle_inside", &*cal.bundle_inside}}) {
       for (const PoseVariant& v : kPoseVariants) {
         report(std::string("measure ") + cal_name + "/" + v.name, s);
         MeasureSequenceOptions mo;
@@ -164,7 +165,7 @@ class Study {
         const std::vector<MeasuredRow> rows = measure_sequence(*cal_ptr, seq_dir, mo);
         json detail = score(seq, rows, &scores_[std::string(cal_name) + "/" + v.name]);
         if ((std::string(cal_name) == "paper" && std::string(v.name) == "corners") ||
-            (std::string(cal_name) == "bundle" && std::string(v.name) == "all_dots_bias")) {
+            (std::string(cal_name) != "paper" && std::string(v.name) == "all_dots_bias")) {
           seed_json[cal_name] = detail;
         }
       }
@@ -273,7 +274,8 @@ class Study {
                const std::string& ours_cal, const std::string& ours_pose) {
     const bool v7 = opt_.experiment == "V7";
     return {{"paper", method_json(scores_[paper_cal + "/" + paper_pose], false, v7)},
-            {"bundle", method_json(scores_[ours_cal + "/" + ours_pose], true, v7)}};
+            {"bundle", method_json(scores_[ours_cal + "/" + ours_pose], true, v7)},
+            {"bundle_inside", method_json(scores_["bundle_inside/" + ours_pose], true, v7)}};
   }
 
   json ablation() {
