@@ -1,6 +1,6 @@
 // `omnimeter demo`: the main job on the embedded default (make demo). Renders the reference rig's
-// outside-in calibration run and the seed's rail test, calibrates with the seed's method and with
-// the bundle, measures the rail with both, and prints a table like the seed's Table 2.
+// calibration runs and the seed's rail test, calibrates with the seed's method and with the bundle,
+// measures the rail both ways, and prints a table like the seed's Table 2.
 #include <unistd.h>
 
 #include <chrono>
@@ -34,10 +34,13 @@ omni::cli::Registrar reg{
         const auto t0 = std::chrono::steady_clock::now();
         std::cout << "omnimeter demo: the seed's rail test (Table 2) on the simulated rig "
                      "paper-2024, rendered on pixels\n"
-                  << "  1. render the outside-in calibration run (4 auxiliary cameras, both axes)\n"
-                  << "  2. calibrate the axes: the seed's PCA + circle fit, and our bundle\n"
-                  << "  3. render the rail, measure each position: the seed's P4P on 4 corner "
-                     "dots, and ours on all 49 dots\n"
+                  << "  1. render the calibration runs: outside-in (4 auxiliary cameras watch a "
+                     "board on the stage, both axes turn) and inside-out (the main camera sees "
+                     "static targets)\n"
+                  << "  2. calibrate the axes: the seed's PCA + circle fit, and our bundle "
+                     "adjustment (axes, encoder errors)\n"
+                  << "  3. render the rail, measure each position: the seed's P4P on the 4 corner "
+                     "dots, ours on all 49 dots\n"
                   << std::flush;
         const bool tty = ::isatty(STDERR_FILENO) != 0;
         std::string last;
@@ -45,7 +48,10 @@ omni::cli::Registrar reg{
           if (tty) {
             std::fprintf(stderr, "\r\033[K  %s", what.c_str());
           } else {
-            const std::string stage = what.substr(0, what.find_first_of("0123456789"));
+            // "render T2 16/382" -> "render T2": one line per stage, not per frame.
+            const size_t slash = what.rfind('/');
+            const size_t space = slash == std::string::npos ? slash : what.rfind(' ', slash);
+            const std::string stage = space == std::string::npos ? what : what.substr(0, space);
             if (stage != last) std::fprintf(stderr, "  %s\n", stage.c_str());
             last = stage;
           }

@@ -1,6 +1,7 @@
 // Human-readable tables of a study's JSON (the keys are documented in docs/accuracy.md).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <string>
 
 #include "plugin/study/study.hpp"
@@ -69,33 +70,39 @@ std::string format_demo_table(const json& r) {
   const json& seeds = r["per_seed"];
   if (seeds.empty()) return "no seed gave a result\n";
   const json& s = seeds.front();
-  if (!s.contains("paper") || !s.contains("bundle")) return "incomplete result\n";
-  const json& ours = s["bundle"]["distances"];
+  if (!s.contains("paper") || !s.contains("bundle") || !s.contains("bundle_inside")) {
+    return "incomplete result\n";
+  }
   const json& paper = s["paper"]["distances"];
-  out += fmt::format("{:>4} {:>14} {:>14} {:>14} {:>12} {:>12}\n", "#", "true (mm)", "ours (mm)",
-                     "seed's (mm)", "ours err", "seed's err");
-  const size_t n = std::min(ours.size(), paper.size());
+  const json& outside = s["bundle"]["distances"];
+  const json& inside = s["bundle_inside"]["distances"];
+  out +=
+      "  seed's: PCA + Kasa calibration (aux cameras), P4P on the 4 corner dots\n"
+      "  ours A: bundle calibration on the same aux-camera images, all 49 dots, bias-corrected\n"
+      "  ours B: bundle calibration inside-out (main camera alone), all 49 dots, bias-corrected\n";
+  out += fmt::format("{:>3} {:>11} {:>11} {:>9} {:>11} {:>9} {:>11} {:>9}\n", "#", "true mm",
+                     "seed's mm", "err", "ours A mm", "err", "ours B mm", "err");
+  const size_t n = std::min({paper.size(), outside.size(), inside.size()});
   for (size_t k = 0; k < n; ++k) {
-    out += fmt::format("{:>4} {:>14.3f} {:>14.3f} {:>14.3f} {:>+12.3f} {:>+12.3f}\n", k + 1,
-                       ours[k]["true_mm"].get<double>(), ours[k]["measured_mm"].get<double>(),
-                       paper[k]["measured_mm"].get<double>(), ours[k]["error_mm"].get<double>(),
-                       paper[k]["error_mm"].get<double>());
+    out +=
+        fmt::format("{:>3} {:>11.3f} {:>11.3f} {:>+9.3f} {:>11.3f} {:>+9.3f} {:>11.3f} {:>+9.3f}\n",
+                    k + 1, paper[k]["true_mm"].get<double>(), paper[k]["measured_mm"].get<double>(),
+                    paper[k]["error_mm"].get<double>(), outside[k]["measured_mm"].get<double>(),
+                    outside[k]["error_mm"].get<double>(), inside[k]["measured_mm"].get<double>(),
+                    inside[k]["error_mm"].get<double>());
   }
   const json& m = r["methods"];
   out += fmt::format(
-      "mean |error|: ours {:.3f} mm, the seed's method {:.3f} mm (the seed reports "
-      "0.36 mm on its rig)\n",
-      num(m["bundle"], "mean_abs_err_mm"), num(m["paper"], "mean_abs_err_mm"));
-  if (m.contains("bundle_inside")) {
-    out +=
-        fmt::format("with the inside-out bundle (main camera alone, static targets): {:.3f} mm\n",
-                    num(m["bundle_inside"], "mean_abs_err_mm"));
-  }
-  if (m["bundle"].contains("coverage95")) {
+      "mean |error|: seed's {:.3f} mm, ours A {:.3f} mm, ours B {:.3f} mm (the seed reports "
+      "0.36 mm on its own rig)\n",
+      num(m["paper"], "mean_abs_err_mm"), num(m["bundle"], "mean_abs_err_mm"),
+      num(m["bundle_inside"], "mean_abs_err_mm"));
+  for (const char* name : {"bundle", "bundle_inside"}) {
     out += fmt::format(
-        "our uncertainty: {:.0f} % of points inside their 95 % ellipsoid, mean "
-        "normalised error {:.2f} (3 expected)\n",
-        100 * num(m["bundle"], "coverage95"), num(m["bundle"], "nees_mean"));
+        "uncertainty of ours {}: {:.0f} % of points inside their 95 % ellipsoid, mean normalised "
+        "error {:.2f} (3 expected)\n",
+        std::string(name) == "bundle" ? "A" : "B", 100 * num(m[name], "coverage95"),
+        num(m[name], "nees_mean"));
   }
   return out;
 }
