@@ -278,4 +278,23 @@ Calibration::Covariance model_covariance(ceres::Problem* problem, const ModelBlo
   return c;
 }
 
+void finish_calibration(ceres::Problem* problem, const ModelBlocks& b,
+                        const std::array<bool, Calibration::kNumParameters>& estimated,
+                        const std::vector<std::array<double, 2>>& corrections,
+                        const BundleOptions& options, const char* method, Calibration* out,
+                        BundleReport* report) {
+  if (options.compute_covariance) out->covariance = model_covariance(problem, b, options, report);
+  out->model = b.model();
+  out->estimated = estimated;
+  out->pan_repeatability_rad = options.pan_repeatability_rad;
+  out->tilt_repeatability_rad = options.tilt_repeatability_rad;
+  out->provenance.method = method;
+  out->provenance.date_utc = utc_now_iso8601();
+  out->provenance.software_version = software_version();
+  if (report) {
+    report->view_corrections_rad.clear();
+    for (const auto& c : corrections) report->view_corrections_rad.emplace_back(c[0], c[1]);
+  }
+}
+
 }  // namespace omni::detail

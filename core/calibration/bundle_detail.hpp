@@ -241,4 +241,12 @@ void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, doub
 Calibration::Covariance model_covariance(ceres::Problem* problem, const ModelBlocks& b,
                                          const BundleOptions& options, BundleReport* report);
 
+/// The parts of a bundle's result both layouts share: covariance (if asked), model, estimated
+/// flags, repeatabilities, provenance (`method`), and the report's per-view angle corrections.
+void finish_calibration(ceres::Problem* problem, const ModelBlocks& b,
+                        const std::array<bool, Calibration::kNumParameters>& estimated,
+                        const std::vector<std::array<double, 2>>& corrections,
+                        const BundleOptions& options, const char* method, Calibration* out,
+                        BundleReport* report);
+
 }  // namespace omni::detail

@@ -203,19 +203,8 @@ Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleO
   Calibration out;
   detail::solve_robust(&problem, blocks, sigma0, &weighting, eliminate, options, 1, &out.residuals,
                        report);
-  if (options.compute_covariance) {
-    out.covariance = detail::model_covariance(&problem, mb, options, report);
-  }
-  out.model = mb.model();
-  out.estimated = est;
-  out.pan_repeatability_rad = options.pan_repeatability_rad;
-  out.tilt_repeatability_rad = options.tilt_repeatability_rad;
-  out.provenance.method = "bundle_inside";
-  out.provenance.date_utc = utc_now_iso8601();
-  out.provenance.software_version = software_version();
+  detail::finish_calibration(&problem, mb, est, corr, options, "bundle_inside", &out, report);
   if (report) {
-    report->view_corrections_rad.clear();
-    for (const auto& c : corr) report->view_corrections_rad.emplace_back(c[0], c[1]);
     report->ref_from_target.clear();
     for (const auto& t : ref_from_target)
       report->ref_from_target.push_back(pose_from_parameters(t.data()));

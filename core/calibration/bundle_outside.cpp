@@ -143,19 +143,8 @@ Calibration calibrate_bundle_outside_in(const OutsideInData& data, const BundleO
   const double sigma0 = paper.residuals.rms_px * std::sqrt(n_board / (n_board - 6.0));
   detail::solve_robust(&problem, blocks, sigma0, &weighting, eliminate, options, num_cams,
                        &out.residuals, report);
-  if (options.compute_covariance) {
-    out.covariance = detail::model_covariance(&problem, mb, options, report);
-  }
-  out.model = mb.model();
-  out.estimated = est;
-  out.pan_repeatability_rad = options.pan_repeatability_rad;
-  out.tilt_repeatability_rad = options.tilt_repeatability_rad;
-  out.provenance.method = "bundle_outside";
-  out.provenance.date_utc = utc_now_iso8601();
-  out.provenance.software_version = software_version();
+  detail::finish_calibration(&problem, mb, est, corr, options, "bundle_outside", &out, report);
   if (report) {
-    report->view_corrections_rad.clear();
-    for (const auto& c : corr) report->view_corrections_rad.emplace_back(c[0], c[1]);
     report->cam_from_ref.clear();
     for (const auto& c : cam_from_ref)
       report->cam_from_ref.push_back(pose_from_parameters(c.data()));
