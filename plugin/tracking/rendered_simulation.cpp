@@ -76,6 +76,8 @@ ObserveFn rendered_observer(const sim::Rig& rig, const PointSimulationOptions& o
       obs.visible = true;
       obs.feature_in_cam = seen.cam_from_target * centre_in_target;
       obs.reference_in_cam = seen.cam_from_target * target.reference_point_in_target;
+      obs.pose = Observation::Pose{seen.cam_from_target, seen.pose_covariance,
+                                   seen.reprojection_rms_px, seen.dots_used};
       last_depth_m->value = std::max(0.1, obs.feature_in_cam.z());
       const vpImagePoint ip = sim::project_point(cam, obs.feature_in_cam);
       obs.feature_px = Eigen::Vector2d(ip.get_u(), ip.get_v());

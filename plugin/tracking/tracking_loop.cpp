@@ -59,6 +59,15 @@ FrameResult TrackingLoop::on_frame(const Observation& obs, double now_stage_s) {
     out.p_in_ref = ref_from_cam * obs.reference_in_cam;
     out.pan_reading_rad = at_exposure->pan_rad;
     out.tilt_reading_rad = at_exposure->tilt_rad;
+    // The readings' rates at exposure (central difference over ±10 ms where readings allow):
+    // what turns a timing error into an angle error (tracked_point.hpp).
+    constexpr double kRateHalfWindowS = 0.01;
+    const auto before = angles_.at_camera_time(obs.exposure_time_s - kRateHalfWindowS);
+    const auto after = angles_.at_camera_time(obs.exposure_time_s + kRateHalfWindowS);
+    if (before && after) {
+      out.pan_rate_rad_s = (after->pan_rad - before->pan_rad) / (2 * kRateHalfWindowS);
+      out.tilt_rate_rad_s = (after->tilt_rad - before->tilt_rad) / (2 * kRateHalfWindowS);
+    }
     out.pixel_error_px = obs.feature_px - options_.goal_px;
     const Eigen::Vector3d feature_in_ref = ref_from_cam * obs.feature_in_cam;
     const LockState s = lock_.state();

@@ -22,6 +22,7 @@
 #include <optional>
 #include <string>
 
+#include "core/geometry/rigid.hpp"
 #include "core/kinematics/two_axis_model.hpp"
 #include "core/servo/angle_history.hpp"
 #include "core/servo/image_point.hpp"
@@ -39,7 +40,17 @@ struct Observation {
   Eigen::Vector2d feature_px{0, 0};           ///< the servoed point's pixel (distorted image)
   Eigen::Vector3d feature_in_cam{0, 0, 1};    ///< the same point from the pose [m, in C]
   Eigen::Vector3d reference_in_cam{0, 0, 1};  ///< the measured reference point [m, in C]
-  std::string why_not;                        ///< reason when !visible
+  /// The target's pose with its 6×6 covariance (core/vision/observation.hpp's convention), when
+  /// the observer has one: what tracked_point() needs for Σ_p. Observers without a pose (a bare
+  /// image point) leave it empty and their frames carry no covariance.
+  struct Pose {
+    Rigid3d cam_from_target = Rigid3d::Identity();
+    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+    double reprojection_rms_px = 0;
+    int dots_used = 0;
+  };
+  std::optional<Pose> pose;
+  std::string why_not;  ///< reason when !visible
 };
 
 struct TrackingOptions {
@@ -61,6 +72,7 @@ struct FrameResult {
   bool measured = false;                             ///< p_in_ref is valid
   Eigen::Vector3d p_in_ref{0, 0, 0};                 ///< measured reference point [m]
   double pan_reading_rad = 0, tilt_reading_rad = 0;  ///< at exposure
+  double pan_rate_rad_s = 0, tilt_rate_rad_s = 0;    ///< reading rates at exposure (when measured)
   Eigen::Vector2d pixel_error_px{0, 0};              ///< seen feature − goal (when measured)
   servo::JointRates command;
   std::string note;  ///< why not measured / the state change
