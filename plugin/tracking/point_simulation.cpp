@@ -1,11 +1,14 @@
 #include "plugin/tracking/point_simulation.hpp"
 
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <random>
 
 #include "core/common/error.hpp"
+#include "plugin/tracking/tracked_point.hpp"
 
 namespace omni::tracking {
 
@@ -19,6 +22,25 @@ std::vector<Eigen::Vector3d> board_corners(const DotTarget& t) {
   return {{-m, -m, 0}, {w + m, -m, 0}, {-m, h + m, 0}, {w + m, h + m, 0}};
 }
 }  // namespace
+
+double thread_cpu_s() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+Calibration nominal_calibration(const TwoAxisModel& model, const KinematicStageOptions& stage) {
+  Calibration cal;
+  cal.model = model;
+  const double q = stage.quantum_rad;
+  const double repeatability =
+      std::sqrt(stage.reading_sigma_rad * stage.reading_sigma_rad + q * q / 12.0);
+  cal.pan_repeatability_rad = repeatability;
+  cal.tilt_repeatability_rad = repeatability;
+  cal.provenance.method = "truth";
+  cal.provenance.notes = "the simulation's model with zero covariance (no calibration file)";
+  return cal;
+}
 
 TwoAxisModel reference_stage_model() {
   TwoAxisModel m;
@@ -42,8 +64,9 @@ ObserveFn point_observer(const PointSimulationOptions& o) {
   const Eigen::Vector3d centre_in_target((target.cols - 1) * target.pitch_m / 2.0,
                                          (target.rows - 1) * target.pitch_m / 2.0, 0.0);
   const std::vector<Eigen::Vector3d> corners = board_corners(target);
-  return [o, rng, target, centre_in_target, corners](const FrameTruth& truth, double& vision_s) {
+  return [o, rng, target, centre_in_target, corners](const FrameTruth& truth, VisionCost& cost) {
     const auto wall0 = std::chrono::steady_clock::now();
+    const double cpu0 = thread_cpu_s();
     std::normal_distribution<double> n01(0.0, 1.0);
     const Rigid3d cam_from_target = truth.ref_from_cam.inverse() * truth.ref_from_target;
     Observation obs;
@@ -82,8 +105,21 @@ ObserveFn point_observer(const PointSimulationOptions& o) {
       obs.reference_in_cam = cam_from_target * target.reference_point_in_target + noise;
       obs.feature_px = servo::project(o.intrinsics, centre_in_cam) +
                        o.pixel_sigma_px * Eigen::Vector2d(n01(*rng), n01(*rng));
+      // The pose this offset amounts to (a left translation in C) and the covariance of exactly
+      // the noise drawn: σ_lat² across the line of sight, σ_depth² along it, no rotation part.
+      Observation::Pose pose;
+      pose.cam_from_target = cam_from_target;
+      pose.cam_from_target.translation() += noise;
+      const Eigen::Matrix3d along = dir * dir.transpose();
+      pose.covariance.topLeftCorner<3, 3>() =
+          o.lateral_sigma_m * o.lateral_sigma_m * (Eigen::Matrix3d::Identity() - along) +
+          o.depth_sigma_m * o.depth_sigma_m * along;
+      pose.reprojection_rms_px = o.pixel_sigma_px;
+      pose.dots_used = target.rows * target.cols;
+      obs.pose = pose;
     }
-    vision_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    cost.cpu_s = thread_cpu_s() - cpu0;
+    cost.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     return obs;
   };
 }
@@ -99,6 +135,11 @@ PointSimulationResult run_closed_loop(const Trajectory& trajectory, const PointS
     throw InvalidArgument("closed loop: frame and reading rates > 0, latency >= 0");
   }
   o.intrinsics.Check();
+  if (!(o.time_sigma_s >= 0.0) || !std::isfinite(o.time_sigma_s)) {
+    throw InvalidArgument("closed loop: time_sigma_s must be finite and >= 0");
+  }
+  const Calibration cal =
+      o.calibration ? *o.calibration : nominal_calibration(o.calibrated, o.stage);
   const double duration = o.duration_s > 0.0 ? o.duration_s : trajectory.duration_s();
   const DotTarget& target = o.target;
   const Eigen::Vector3d centre_in_target((target.cols - 1) * target.pitch_m / 2.0,
@@ -112,7 +153,7 @@ PointSimulationResult run_closed_loop(const Trajectory& trajectory, const PointS
   const double tilt0 = o.truth.encoder2.reading_from_true(aim->tilt_rad) + o.start_tilt_offset_rad;
 
   KinematicStage stage(o.truth, o.stage, pan0, tilt0);
-  TrackingLoop loop(o.calibrated, o.intrinsics, o.stage.limits, o.tracking);
+  TrackingLoop loop(cal.model, o.intrinsics, o.stage.limits, o.tracking);
 
   const double reading_dt = 1.0 / o.reading_rate_hz;
   double next_reading = 0.0;
@@ -129,6 +170,10 @@ PointSimulationResult run_closed_loop(const Trajectory& trajectory, const PointS
   out.summary.mode = mode;
   out.summary.frame_rate_hz = o.frame_rate_hz;
   out.summary.duration_s = duration;
+  out.summary.calibration = o.calibration_name;
+  out.summary.time_sigma_s = o.time_sigma_s;
+  out.summary.true_time_offset_s = o.true_time_offset_s;
+  out.summary.assumed_time_offset_s = o.tracking.angles.time_offset_s;
   double loop_wall_s = 0.0;
   advance(0.0);
   const int frames = static_cast<int>(std::floor(duration * o.frame_rate_hz));
@@ -153,17 +198,31 @@ PointSimulationResult run_closed_loop(const Trajectory& trajectory, const PointS
     rec.pan_true_rad = stage.pan_true();
     rec.tilt_true_rad = stage.tilt_true();
 
-    double vision_s = 0.0;
-    const Observation obs = observe(truth, vision_s);
-    loop_wall_s += vision_s;
+    VisionCost vision;
+    const Observation obs = observe(truth, vision);
 
     advance(truth.t_stage_s + o.processing_latency_s);
+    // Control: the loop's frame, the measured point with Σ_p, the command.
     const auto wall0 = std::chrono::steady_clock::now();
+    const double cpu0 = thread_cpu_s();
     rec.result = loop.on_frame(obs, stage.now_s());
+    try {
+      rec.point =
+          tracked_point(cal, rec.result, obs, target.reference_point_in_target, o.time_sigma_s);
+    } catch (const InvalidArgument& e) {  // e.g. a pose covariance that is not PSD
+      MeasuredPoint bad;
+      bad.frame_id = rec.result.frame_id;
+      bad.status = MeasureStatus::kError;
+      bad.message = e.what();
+      rec.point = bad;
+    }
     stage.command(rec.result.command.pan_rad_s, rec.result.command.tilt_rad_s);
-    loop_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    rec.loop_s =
-        vision_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    rec.control_cpu_s = thread_cpu_s() - cpu0;
+    rec.control_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    rec.vision_s = vision.wall_s;
+    rec.vision_cpu_s = vision.cpu_s;
+    rec.loop_s = rec.vision_s + rec.control_s;
+    loop_wall_s += rec.loop_s;
     if (rec.result.measured) rec.abs_err_m = (rec.result.p_in_ref - rec.p_true_in_ref).norm();
     out.records.push_back(rec);
   }

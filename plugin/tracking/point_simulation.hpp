@@ -11,13 +11,22 @@
 // The observation: the target is visible when it is not occluded, every corner of the board
 // projects inside the image by `margin_px`, and the board is seen at less than
 // max_obliquity_rad. Its feature (the grid centroid) and reference point are the true points in C
-// plus Gaussian noise (lateral σ and depth σ, a stand-in for the pose's covariance).
+// plus one Gaussian offset (lateral σ across the line of sight, depth σ along it). The observation
+// carries the pose that offset amounts to (the true pose translated by it) with the covariance of
+// exactly that noise (translation block; rotation block zero), so Σ_p and NEES are meaningful.
+//
+// Measurement: every measured frame is measured with `calibration` (tracked_point: Σ_p from the
+// pose, the readings' repeatability, the calibration's covariance and the timing term with
+// `time_sigma_s`); its model is the loop's model. Without a calibration, `calibrated` is used with
+// zero covariance and the stage's reading noise as repeatability (nominal_calibration).
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/calibration/calibration.hpp"
 #include "core/vision/target.hpp"
 #include "plugin/tracking/kinematic_stage.hpp"
 #include "plugin/tracking/tracking_report.hpp"
@@ -27,7 +36,13 @@ namespace omni::tracking {
 
 struct PointSimulationOptions {
   TwoAxisModel truth;       ///< the stage as it is
-  TwoAxisModel calibrated;  ///< the stage as the loop believes it (often == truth)
+  TwoAxisModel calibrated;  ///< the stage as the loop believes it, when `calibration` is empty
+  /// The calibration the loop runs and measures with (its model replaces `calibrated`).
+  std::optional<Calibration> calibration;
+  std::string calibration_name = "truth";  ///< what the summary reports as `calibration`
+  /// 1-σ of the time pairing an image with its readings [s] (tracked_point's timing term: the
+  /// uncertainty of the assumed camera→stage offset and of the exposure stamps).
+  double time_sigma_s = 0.5e-3;
   servo::PixelIntrinsics intrinsics{7272.7, 7272.7, 1299.0, 969.5};
   int width_px = 2592, height_px = 1944;
   DotTarget target;
@@ -65,15 +80,29 @@ struct FrameTruth {
   double stage_pan_rate_rad_s = 0, stage_tilt_rate_rad_s = 0;
 };
 
-/// Makes the observation of a frame; sets `vision_s` to the wall time its vision part took (what
-/// a real camera pipeline would spend; rendering excluded).
-using ObserveFn = std::function<Observation(const FrameTruth&, double& vision_s)>;
+/// The cost of one observation's vision part (what a real camera pipeline would spend; rendering
+/// excluded): wall time and this thread's CPU time [s].
+struct VisionCost {
+  double wall_s = 0;
+  double cpu_s = 0;
+};
+
+/// Makes the observation of a frame and sets its vision cost.
+using ObserveFn = std::function<Observation(const FrameTruth&, VisionCost& cost)>;
+
+/// The calling thread's CPU time [s] (CLOCK_THREAD_CPUTIME_ID): one core's cost, unaffected by
+/// other processes sharing the machine.
+double thread_cpu_s();
 
 /// The closed loop over the trajectory with any observer. `mode` names it in the summary.
 /// Throws InvalidArgument on bad options or if the start cannot be aimed within the limits.
 PointSimulationResult run_closed_loop(const Trajectory& trajectory,
                                       const PointSimulationOptions& options,
                                       const ObserveFn& observe, const std::string& mode);
+
+/// `model` as a calibration with zero covariance and the repeatability of `stage`'s readings
+/// (σ and quantum: √(σ² + q²/12)), estimated flags all false.
+Calibration nominal_calibration(const TwoAxisModel& model, const KinematicStageOptions& stage);
 
 /// The point-level observer described in the file comment.
 ObserveFn point_observer(const PointSimulationOptions& options);

@@ -53,7 +53,7 @@ ObserveFn rendered_observer(const sim::Rig& rig, const PointSimulationOptions& o
   auto last_depth_m = std::make_shared<Depth>();
   const double frame_interval_s = 1.0 / o.frame_rate_hz;
   return [tracker, cam, width, height, formation, target, seed, centre_in_target, last_depth_m,
-          frame_interval_s](const FrameTruth& truth, double& vision_s) {
+          frame_interval_s](const FrameTruth& truth, VisionCost& cost) {
     std::vector<sim::PlanarObject> objects;
     if (!truth.occluded) {
       objects.push_back({truth.ref_from_cam.inverse() * truth.ref_from_target, target});
@@ -64,6 +64,7 @@ ObserveFn rendered_observer(const sim::Rig& rig, const PointSimulationOptions& o
     obs.frame_id = truth.frame;
     obs.exposure_time_s = truth.t_cam_s;
     const auto wall0 = std::chrono::steady_clock::now();
+    const double cpu0 = thread_cpu_s();
     // Frame-to-frame dot tracking assumes small motion; when the stage turns by more than a
     // third of the dot pitch per frame (known from the readings), detect afresh instead: the
     // cold detection orders the dots by the orientation cue, tracking could slip by one dot.
@@ -85,7 +86,8 @@ ObserveFn rendered_observer(const sim::Rig& rig, const PointSimulationOptions& o
       obs.visible = false;
       obs.why_not = e.what();
     }
-    vision_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    cost.cpu_s = thread_cpu_s() - cpu0;
+    cost.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     return obs;
   };
 }

@@ -14,9 +14,9 @@
 
 namespace omni::tracking {
 
-/// The options of the closed loop for `rig`: its true stage model (also used as the "calibrated"
-/// one: no calibration file is read yet), its main camera, target, encoder noise; pan limits from
-/// the rig, tilt limited to ±60° (a following stage has no reason to go over the top).
+/// The options of the closed loop for `rig`: its true stage model (also the loop's model until a
+/// calibration is set: run_track sets the session's), its main camera, target, encoder noise; pan
+/// limits from the rig, tilt limited to ±60° (a following stage has no reason to go over the top).
 PointSimulationOptions options_from_rig(const sim::Rig& rig);
 
 /// The rendering + vision observer for `rig` (it keeps the tracker's state between frames).

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "core/calibration/calibration_file.hpp"
 #include "core/common/error.hpp"
 #include "core/io/json_file.hpp"
 #include "plugin/tracking/rendered_simulation.hpp"
@@ -12,7 +13,18 @@ namespace omni::tracking {
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// A path of the session file, resolved against the session's folder; empty when absent.
+std::string session_path_of(const io::JsonFile& session, const std::string& session_path,
+                            const char* key) {
+  if (!session.has(session.root(), key)) return {};
+  std::string path = session.string(session.root(), key);
+  if (!path.empty() && path.front() != '/') {
+    path = std::filesystem::path(session_path).parent_path().append(path).string();
+  }
+  return path;
 }
+}  // namespace
 
 void TrackRequest::Check() const {
   if (!std::isfinite(duration_s) || duration_s < 0.0) {
@@ -24,6 +36,10 @@ void TrackRequest::Check() const {
   if (!std::isfinite(start_pan_offset_deg + start_tilt_offset_deg + true_time_offset_ms +
                      assumed_time_offset_ms)) {
     throw InvalidArgument("track: offsets must be finite");
+  }
+  if (!std::isfinite(time_sigma_ms) || time_sigma_ms < 0.0) {
+    throw InvalidArgument("track: the timing sigma must be >= 0 ms, got " +
+                          std::to_string(time_sigma_ms));
   }
 }
 
@@ -58,13 +74,7 @@ PointSimulationResult run_track(const TrackRequest& r) {
       r.trajectory_path.empty() ? Trajectory::stationary(Eigen::Vector3d(0.0, 0.1, 2.0),
                                                          r.duration_s > 0.0 ? r.duration_s : 10.0)
                                 : Trajectory::load(r.trajectory_path);
-  std::string rig_path;
-  if (session.has(session.root(), "rig")) {
-    rig_path = session.string(session.root(), "rig");
-    if (!rig_path.empty() && rig_path.front() != '/') {
-      rig_path = std::filesystem::path(r.session_path).parent_path().append(rig_path).string();
-    }
-  }
+  const std::string rig_path = session_path_of(session, r.session_path, "rig");
   const std::string mode = r.mode.empty() ? (rig_path.empty() ? "point" : "rendered") : r.mode;
   if (mode != "point" && mode != "rendered") {
     throw InvalidArgument("track: mode must be \"point\" or \"rendered\", got \"" + mode + "\"");
@@ -75,6 +85,16 @@ PointSimulationResult run_track(const TrackRequest& r) {
   std::optional<sim::Rig> rig;
   if (!rig_path.empty()) rig = sim::load_rig(rig_path);
   PointSimulationOptions o = rig ? options_from_rig(*rig) : default_point_simulation();
+  // The session's calibration is the loop's model (the rig's stage stays the truth). Without a
+  // rig the simulated stage is the reference-like model, which no calibration file describes:
+  // the loop then uses that model itself, reported as "truth".
+  const std::string calibration_path = session_path_of(session, r.session_path, "calibration");
+  if (rig && !calibration_path.empty()) {
+    o.calibration = read_calibration(calibration_path);
+    o.calibrated = o.calibration->model;
+    o.calibration_name = std::filesystem::path(calibration_path).filename().string();
+  }
+  o.time_sigma_s = r.time_sigma_ms * 1e-3;
   o.duration_s = r.duration_s;
   o.seed = r.seed;
   o.stage.seed = r.seed;

@@ -3,8 +3,11 @@
 // A session file (format "omnimeter.session", docs/plugin.md) chooses the devices. With a
 // simulated camera ("camera": "sim") the run is a closed-loop simulation reported against the
 // truth: on rendered images of the session's rig (rendered_simulation.hpp), or at point level
-// (point_simulation.hpp; the reference-like stage model when the session names no rig). Live
-// devices are not wired yet (docs/tracking.md "Status") and are refused with a DeviceError.
+// (point_simulation.hpp; the reference-like stage model when the session names no rig). The rig's
+// stage is the truth; the session's "calibration" file (resolved against the session's folder,
+// like "rig") is what the loop believes and measures with (Σ_p). A session without a rig or
+// without a calibration runs the loop on the true model ("calibration": "truth" in the report).
+// Live devices are not wired yet (docs/tracking.md "Status") and are refused with a DeviceError.
 #pragma once
 
 #include <string>
@@ -22,6 +25,7 @@ struct TrackRequest {
   double start_tilt_offset_deg = 0;
   double true_time_offset_ms = 0;     ///< simulated camera→stage clock offset
   double assumed_time_offset_ms = 0;  ///< what the loop is told (AngleHistory's offset)
+  double time_sigma_ms = 0.5;         ///< 1-σ of that offset (and the stamps), for Σ_p
   double frame_rate_hz = 30;
   /// "rendered" (images of the session's rig, vision on pixels), "point" (projection of the true
   /// model, no images), or "" (rendered when the session names a rig, else point).

@@ -1,6 +1,8 @@
 #include "plugin/tracking/tracking_report.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "core/io/atomic_file.hpp"
@@ -10,6 +12,19 @@ namespace omni::tracking {
 
 namespace {
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+constexpr double kChi2_3_95 = 7.814727903251178;  ///< χ²₃ quantile at 0.95
+
+bool has_covariance(const FrameRecord& r) {
+  return r.result.measured && r.point && r.point->ok() && r.point->covariance_m2.allFinite();
+}
+}  // namespace
+
+std::optional<double> nees(const FrameRecord& r) {
+  if (!has_covariance(r)) return std::nullopt;
+  const Eigen::LLT<Eigen::Matrix3d> llt(r.point->covariance_m2);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Vector3d e = r.result.p_in_ref - r.p_true_in_ref;
+  return e.dot(llt.solve(e));
 }
 
 void summarise_errors(const std::vector<FrameRecord>& records, TrackingSummary& s) {
@@ -37,6 +52,21 @@ void summarise_errors(const std::vector<FrameRecord>& records, TrackingSummary& 
     }
   }
   s.mean_abs_err_mm = s.measured_points > 0 ? sum / s.measured_points : 0.0;
+  s.covariance_points = 0;
+  int inside = 0;
+  double nees_sum = 0.0, sigma_sum = 0.0;
+  for (const FrameRecord& r : records) {
+    const std::optional<double> n = nees(r);
+    if (!n) continue;
+    ++s.covariance_points;
+    nees_sum += *n;
+    if (*n <= kChi2_3_95) ++inside;
+    sigma_sum += std::sqrt(r.point->covariance_m2.trace() / 3.0) * 1e3;
+  }
+  const int cp = s.covariance_points;
+  s.coverage95 = cp > 0 ? static_cast<double>(inside) / cp : 0.0;
+  s.nees_mean = cp > 0 ? nees_sum / cp : 0.0;
+  s.mean_sigma_mm = cp > 0 ? sigma_sum / cp : 0.0;
   double tracking_s = 0.0;
   int tracking_frames = 0;
   for (const FrameRecord& r : records) {
@@ -77,6 +107,14 @@ nlohmann::json to_json(const TrackingSummary& s) {
   j["limit_hits"] = s.limit_hits;
   j["pan_range_deg"] = {s.pan_min_deg, s.pan_max_deg};
   j["tilt_range_deg"] = {s.tilt_min_deg, s.tilt_max_deg};
+  j["calibration"] = s.calibration;
+  j["covariance_points"] = s.covariance_points;
+  j["coverage95"] = s.coverage95;
+  j["nees_mean"] = s.nees_mean;
+  j["mean_sigma_mm"] = s.mean_sigma_mm;
+  j["time_sigma_ms"] = s.time_sigma_s * 1e3;
+  j["true_time_offset_ms"] = s.true_time_offset_s * 1e3;
+  j["assumed_time_offset_ms"] = s.assumed_time_offset_s * 1e3;
   return j;
 }
 
@@ -84,7 +122,7 @@ void write_points_csv(const std::string& path, const std::vector<FrameRecord>& r
   std::ostringstream out;
   out.precision(10);
   out << "frame,t_s,state,measured,x_mm,y_mm,z_mm,true_x_mm,true_y_mm,true_z_mm,err_mm,"
-         "pixel_err_px,pan_deg,tilt_deg,true_pan_deg,true_tilt_deg,note\n";
+         "pixel_err_px,pan_deg,tilt_deg,true_pan_deg,true_tilt_deg,note,sx_mm,sy_mm,sz_mm\n";
   for (const FrameRecord& r : records) {
     const FrameResult& f = r.result;
     const Eigen::Vector3d p = f.p_in_ref * 1e3, t = r.p_true_in_ref * 1e3;
@@ -108,7 +146,13 @@ void write_points_csv(const std::string& path, const std::vector<FrameRecord>& r
     } else {
       out << ",,";
     }
-    out << r.pan_true_rad * kRadToDeg << ',' << r.tilt_true_rad * kRadToDeg << ',' << note << '\n';
+    out << r.pan_true_rad * kRadToDeg << ',' << r.tilt_true_rad * kRadToDeg << ',' << note << ',';
+    if (has_covariance(r)) {
+      const Eigen::Vector3d sigma_mm = r.point->sigma_m() * 1e3;
+      out << sigma_mm.x() << ',' << sigma_mm.y() << ',' << sigma_mm.z() << '\n';
+    } else {
+      out << ",,\n";
+    }
   }
   io::write_file_atomic(path, out.str());
 }

@@ -3,18 +3,27 @@
 // JSON keys (stable, read by scripts): frames, rate_hz, lock_lost_frames, reacquisitions,
 // mean_abs_err_mm, max_abs_err_mm, max_pixel_error_px; also max_pixel_error_settled_px (after
 // the first settle_s of each lock), measured_points, max_reacquire_s,
-// limit_hits, frame_rate_hz, duration_s, mode. Errors are |p_measured − p_true| of the reference
-// point at the exposure time; the pixel error is |feature − goal| over the frames in Tracking.
-// rate_hz is the loop's own throughput: frames per second of wall time spent in observation +
-// control (rendering and the simulation's stage integration excluded); tracking_rate_hz the same
-// over the frames in Tracking (a search runs cold detections on empty frames, slower).
+// limit_hits, frame_rate_hz, duration_s, mode; and the uncertainty keys calibration (the
+// calibration file's name, or "truth"), covariance_points, coverage95, nees_mean, mean_sigma_mm,
+// time_sigma_ms, true_time_offset_ms, assumed_time_offset_ms. Errors are |p_measured − p_true| of
+// the reference point at the exposure time; the pixel error is |feature − goal| over the frames in
+// Tracking. rate_hz is the loop's own throughput: frames per second of wall time spent in
+// observation + control (rendering and the simulation's stage integration excluded);
+// tracking_rate_hz the same over the frames in Tracking (a search runs cold detections on empty
+// frames, slower).
+//
+// Uncertainty: over the measured frames whose Σ_p (tracked_point) is positive definite, with
+// e = p_measured − p_true, NEES = eᵀ·Σ_p⁻¹·e (ideal mean 3), coverage95 the fraction with NEES ≤
+// χ²₃(0.95) = 7.815 (ideal 0.95), mean_sigma_mm the mean of √(trace Σ_p / 3).
 #pragma once
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/measure/measured_point.hpp"
 #include "plugin/tracking/tracking_loop.hpp"
 
 namespace omni::tracking {
@@ -24,7 +33,12 @@ struct FrameRecord {
   Eigen::Vector3d p_true_in_ref{0, 0, 0};  ///< truth at exposure (simulations)
   double abs_err_m = 0;                    ///< |measured − true| when measured
   double pan_true_rad = 0, tilt_true_rad = 0;
-  double loop_s = 0;  ///< wall time of this frame's vision + control [s]
+  double loop_s = 0;                           ///< wall time of this frame's vision + control [s]
+  double vision_s = 0, control_s = 0;          ///< the two parts of loop_s [s]
+  double vision_cpu_s = 0, control_cpu_s = 0;  ///< the same in this thread's CPU time [s]
+  /// The measured point with Σ_p (tracked_point), when the run computed one; status kOk when
+  /// measured with a pose, else why not.
+  std::optional<MeasuredPoint> point;
 };
 
 struct TrackingSummary {
@@ -45,6 +59,14 @@ struct TrackingSummary {
   double max_pixel_error_settled_px = 0;
   double settle_s = 1.0;
   int limit_hits = 0;
+  std::string calibration = "truth";  ///< the calibration file's name, or "truth"
+  int covariance_points = 0;          ///< measured frames with a positive definite Σ_p
+  double coverage95 = 0;              ///< fraction of those with NEES ≤ 7.815
+  double nees_mean = 0;               ///< mean NEES (ideal 3)
+  double mean_sigma_mm = 0;           ///< mean √(trace Σ_p / 3) [mm]
+  double time_sigma_s = 0;            ///< the timing σ Σ_p was computed with
+  double true_time_offset_s = 0;      ///< simulated camera→stage offset
+  double assumed_time_offset_s = 0;   ///< the offset the loop applied
   double pan_min_deg = 0, pan_max_deg = 0, tilt_min_deg = 0, tilt_max_deg = 0;
 };
 
@@ -53,9 +75,13 @@ void summarise_errors(const std::vector<FrameRecord>& records, TrackingSummary& 
 
 nlohmann::json to_json(const TrackingSummary& s);
 
+/// The NEES of a record (eᵀ·Σ_p⁻¹·e), or nullopt when it has no point with a positive definite Σ_p.
+std::optional<double> nees(const FrameRecord& record);
+
 /// CSV, one row per frame: frame, t_s, state, measured, x_mm, y_mm, z_mm, true x/y/z_mm, err_mm,
 /// pixel_err_px, pan_deg, tilt_deg (readings at exposure, when measured), true_pan_deg,
-/// true_tilt_deg, note. Written atomically.
+/// true_tilt_deg, note, sx_mm, sy_mm, sz_mm (1-σ of Σ_p along R's axes, when the point has one).
+/// Written atomically.
 void write_points_csv(const std::string& path, const std::vector<FrameRecord>& records);
 
 }  // namespace omni::tracking

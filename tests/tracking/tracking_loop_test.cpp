@@ -194,6 +194,56 @@ TEST_CASE("bad requests are refused with typed errors", "[tracking]") {
   CHECK_THROWS_AS(run_track(r), FormatError);
 }
 
+TEST_CASE("point level: Σ_p matches the noise the observer injects", "[tracking][covariance]") {
+  PointSimulationOptions o = default_point_simulation();
+  o.time_sigma_s = 0.0;  // the simulation's timing is exact: no timing term
+  const Trajectory rail = Trajectory::load(share("trajectories/t2-rail-100mms.json"));
+  const auto exact = run_point_simulation(rail, o);
+  const TrackingSummary& s = exact.summary;
+  CHECK(s.calibration == "truth");
+  CHECK(s.covariance_points == s.measured_points);
+  CHECK(s.measured_points == 570);
+  // NEES of a 3D Gaussian has mean 3; the loop interpolates between two noisy readings, which
+  // averages some reading noise away, so a little below 3 is expected.
+  CHECK(s.nees_mean > 2.3);
+  CHECK(s.nees_mean < 3.5);
+  CHECK(s.coverage95 > 0.9);
+  // The record's point is the loop's measured point, with its Σ_p.
+  for (const FrameRecord& r : exact.records) {
+    REQUIRE(r.point.has_value());
+    REQUIRE(r.point->ok() == r.result.measured);
+    if (r.result.measured) REQUIRE((r.point->p_in_ref - r.result.p_in_ref).norm() < 1e-9);
+  }
+  // The nominal timing σ (0.5 ms) widens Σ_p where the stage turns: more conservative here.
+  o.time_sigma_s = 0.5e-3;
+  const auto nominal = run_point_simulation(rail, o);
+  CHECK(nominal.summary.mean_sigma_mm > s.mean_sigma_mm);
+  CHECK(nominal.summary.nees_mean < s.nees_mean);
+  CHECK(nominal.summary.mean_abs_err_mm == Approx(s.mean_abs_err_mm));  // same noise draws
+}
+
+TEST_CASE("a wrong calibration shows in the error, and not in its own Σ_p",
+          "[tracking][covariance]") {
+  PointSimulationOptions o = default_point_simulation();
+  const Trajectory rail = Trajectory::load(share("trajectories/t2-rail-100mms.json"));
+  const auto right = run_point_simulation(rail, o);
+  // The pan axis 2 mm off sideways (a calibration that claims zero covariance).
+  TwoAxisModel wrong = o.truth;
+  wrong.axis1 = AxisLine::make(o.truth.axis1.direction,
+                               o.truth.axis1.point + Eigen::Vector3d(2e-3, 0.0, 0.0));
+  o.calibration = nominal_calibration(wrong, o.stage);
+  o.calibration_name = "axis1-2mm-off";
+  const auto bad = run_point_simulation(rail, o);
+  CHECK(bad.summary.calibration == "axis1-2mm-off");
+  CHECK(bad.summary.lock_lost_frames == 0);
+  // Moving a rotation axis by Δ moves the points by (I − R(α))·Δ: zero at pan 0, ≈ 0.87 mm at the
+  // rail's ends (±25°).
+  CHECK(bad.summary.mean_abs_err_mm > 2.0 * right.summary.mean_abs_err_mm);
+  CHECK(bad.summary.max_abs_err_mm > 0.6);
+  CHECK(bad.summary.coverage95 < right.summary.coverage95 - 0.2);
+  CHECK(bad.summary.nees_mean > 3.0 * right.summary.nees_mean);
+}
+
 TEST_CASE("run_track on the simulated session reports the issue's JSON keys and a CSV",
           "[tracking][cli]") {
   TrackRequest r;
@@ -203,19 +253,54 @@ TEST_CASE("run_track on the simulated session reports the issue's JSON keys and 
   const PointSimulationResult res = run_track(r);
   const nlohmann::json j = to_json(res.summary);
   for (const char* key : {"frames", "rate_hz", "lock_lost_frames", "reacquisitions",
-                          "mean_abs_err_mm", "max_abs_err_mm", "max_pixel_error_px"}) {
+                          "mean_abs_err_mm", "max_abs_err_mm", "max_pixel_error_px", "calibration",
+                          "coverage95", "nees_mean", "mean_sigma_mm", "covariance_points",
+                          "time_sigma_ms", "true_time_offset_ms", "assumed_time_offset_ms"}) {
     CHECK(j.contains(key));
   }
   CHECK(j["frames"] == 270);
   CHECK(j["reacquisitions"] == 1);
   CHECK(j["mode"] == "point");
+  // The session's calibration (estimated from images), not the rig's truth.
+  CHECK(j["calibration"] == "paper-2024-calibration.json");
+  CHECK(j["time_sigma_ms"] == Approx(0.5));
+  CHECK(j["covariance_points"] == j["measured_points"]);
+  CHECK(j["coverage95"].get<double>() > 0.8);
   const std::string csv = std::string(std::getenv("OMNI_BINARY_DIR")) + "/track_points.csv";
   write_points_csv(csv, res.records);
   std::ifstream in(csv);
   std::string line;
   int lines = 0;
-  while (std::getline(in, line)) ++lines;
+  std::string header;
+  while (std::getline(in, line)) {
+    if (lines == 0) header = line;
+    ++lines;
+  }
   CHECK(lines == 271);  // header + one row per frame
+  CHECK(header ==
+        "frame,t_s,state,measured,x_mm,y_mm,z_mm,true_x_mm,true_y_mm,true_z_mm,err_mm,"
+        "pixel_err_px,pan_deg,tilt_deg,true_pan_deg,true_tilt_deg,note,sx_mm,sy_mm,sz_mm");
   r.mode = "bogus";
   CHECK_THROWS_AS(run_track(r), InvalidArgument);
+  r.mode = "point";
+  r.time_sigma_ms = -1;
+  CHECK_THROWS_AS(run_track(r), InvalidArgument);
+}
+
+TEST_CASE("run_track: a session without a calibration runs on the truth", "[tracking][cli]") {
+  // The simulated session with absolute paths and no "calibration" key.
+  const std::string path = std::string(std::getenv("OMNI_BINARY_DIR")) + "/sim_nocal.json";
+  {
+    std::ofstream out(path);
+    out << R"({"format": "omnimeter.session", "version": 1, "instrument": "rig", "camera": "sim",)"
+        << R"( "stage": "sim:", "rig": ")" << share("rigs/paper-2024.json") << R"("})";
+  }
+  TrackRequest r;
+  r.session_path = path;
+  r.mode = "point";
+  r.duration_s = 2.0;
+  const PointSimulationResult res = run_track(r);
+  CHECK(res.summary.calibration == "truth");
+  CHECK(to_json(res.summary)["calibration"] == "truth");
+  CHECK(res.summary.covariance_points == res.summary.measured_points);
 }

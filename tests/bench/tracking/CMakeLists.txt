@@ -1,0 +1,4 @@
+if(TARGET omni_tracking)
+  omni_add_bench(tracking SOURCES tracking_bench.cpp
+    LINK omni::tracking omni::sim omni::io nlohmann_json::nlohmann_json)
+endif()
