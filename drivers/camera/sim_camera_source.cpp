@@ -12,10 +12,12 @@ SimCameraSource::SimCameraSource(Stage& stage, Render render, unsigned width_px,
 
 std::optional<CameraFrame> SimCameraSource::grab(Deadline deadline) {
   CameraFrame frame;
+  // The image is allocated first, so that the readings are taken right before the renderer asks
+  // for the pose (a 5 MP allocation takes ~1.5 ms: at 0.3 rad/s that is 0.5 mrad of motion).
+  frame.image.resize(height_px_, width_px_, 0);
   frame.angles = stage_.angles(deadline);
   frame.stamp = frame.angles->stamp;
   frame.index = next_index_++;
-  frame.image.resize(height_px_, width_px_, 0);
   render_(*frame.angles, frame.image);
   if (frame.image.getWidth() != width_px_ || frame.image.getHeight() != height_px_) {
     throw InvalidArgument("simulated camera: the renderer changed the image size");

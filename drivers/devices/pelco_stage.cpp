@@ -64,6 +64,8 @@ double PelcoStage::query(Axis axis, Deadline deadline) {
              : pelco::tilt_from_wire(reply.data(), options_.tilt_encoding);
 }
 
+double PelcoStage::max_rate_rad_s(Axis) const { return options_.max_speed_rad_s; }
+
 AxisLimits PelcoStage::hardware_limits(Axis axis) const {
   return axis == Axis::kPan ? AxisLimits{-M_PI, M_PI} : options_.tilt_limits;
 }

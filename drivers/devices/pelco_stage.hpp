@@ -45,6 +45,7 @@ class PelcoStage : public Stage {
   void set_speed(Axis axis, double rad_s, Deadline deadline) override;
   void set_acceleration(Axis axis, double rad_s2, Deadline deadline) override;
   AxisLimits hardware_limits(Axis axis) const override;
+  double max_rate_rad_s(Axis axis) const override;
   std::string describe() const override;
 
   void set_preset(std::uint8_t preset, Deadline deadline);

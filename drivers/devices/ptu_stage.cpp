@@ -141,6 +141,11 @@ long PtuStage::integer_query(Op op, Deadline deadline) {
 
 double PtuStage::arcsec_per_step(Axis axis) const { return info(axis).arcsec_per_step; }
 
+double PtuStage::max_rate_rad_s(Axis axis) const {
+  const AxisInfo& i = info(axis);
+  return ptu::radians_from_steps(static_cast<double>(i.upper_speed), i.arcsec_per_step);
+}
+
 AxisLimits PtuStage::hardware_limits(Axis axis) const {
   const AxisInfo& i = info(axis);
   return {ptu::radians_from_steps(static_cast<double>(i.min_steps), i.arcsec_per_step),

@@ -46,6 +46,7 @@ class PtuStage : public Stage {
   void set_speed(Axis axis, double rad_s, Deadline deadline) override;
   void set_acceleration(Axis axis, double rad_s2, Deadline deadline) override;
   AxisLimits hardware_limits(Axis axis) const override;
+  double max_rate_rad_s(Axis axis) const override;
   std::string describe() const override;
 
   /// Sends one command and returns its checked reply (see the error list above).

@@ -225,6 +225,8 @@ void SimStage::set_acceleration(Axis a, double rad_s2, Deadline) {
 
 AxisLimits SimStage::hardware_limits(Axis a) const { return axis_options(a).travel; }
 
+double SimStage::max_rate_rad_s(Axis a) const { return axis_options(a).max_speed_rad_s; }
+
 AngleReading SimStage::true_angles() {
   std::lock_guard<std::mutex> lock(mutex_);
   advance_locked();

@@ -70,6 +70,7 @@ class SimStage : public Stage {
   void set_speed(Axis axis, double rad_s, Deadline deadline) override;
   void set_acceleration(Axis axis, double rad_s2, Deadline deadline) override;
   AxisLimits hardware_limits(Axis axis) const override;
+  double max_rate_rad_s(Axis axis) const override;
   std::string describe() const override { return "simulated stage"; }
 
   // --- beyond the Stage interface: for emulators, tests and the simulated camera ---

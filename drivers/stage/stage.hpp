@@ -90,6 +90,8 @@ class Stage {
 
   /// The device's own travel limits [rad], read when the stage was opened.
   virtual AxisLimits hardware_limits(Axis axis) const = 0;
+  /// The fastest velocity-mode rate set_velocity accepts on `axis` [rad/s] (> 0).
+  virtual double max_rate_rad_s(Axis axis) const = 0;
   /// Limits set by the user inside the hardware ones; moves beyond them are refused locally.
   void set_user_limits(Axis axis, AxisLimits limits);
   AxisLimits user_limits(Axis axis) const { return axis == Axis::kPan ? user_pan_ : user_tilt_; }

@@ -192,8 +192,8 @@ OMNIMETER_API omnimeter_status omnimeter_track_start(
 OMNIMETER_API omnimeter_status omnimeter_track_stop(omnimeter_session* s) {
   return call(s, "omnimeter_track_stop", false, [&] {
     if (!s->tracking) throw omni::InvalidArgument("omnimeter_track_stop: not tracking");
+    s->tracking = false;  // a run that ended on a device error has ended all the same
     s->session->track_stop();
-    s->tracking = false;
   });
 }
 

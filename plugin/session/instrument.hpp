@@ -25,6 +25,18 @@ struct InstrumentStatus {
   double tilt_rad = 0;
   bool tracking = false;
   std::string description;  ///< one line naming the instrument and its devices
+  /// The current (or last) tracking run's counters (docs/tracking.md "Live tracking").
+  struct Tracking {
+    int frames = 0;
+    int measured = 0;
+    int lock_lost_frames = 0;
+    int reacquisitions = 0;
+    double max_pixel_error_px = 0;
+    double loop_s_total = 0;  ///< vision + control wall time [s]
+    double elapsed_s = 0;     ///< since the run's first frame [s]
+    std::string state;        ///< the lock state ("tracking", "searching", ...)
+    std::string error;        ///< what ended the run early, empty otherwise
+  } track;
 };
 
 class Instrument {

@@ -1,92 +1,182 @@
 // The real instrument: a stage, a camera source, the vision (detect + pose with covariance) and
-// the measurement (p_R = M1·M2·T_CW·q_W with Σ_p; MATH.md "Measured point").
+// the measurement (p_R = M1·M2·T_CW·q_W with Σ_p; MATH.md "Measured point"), and tracking
+// (plugin/tracking's LiveTracker on the same stage and camera).
 //
-// Camera source "sim": the simulated reference rig (core/sim). The stage is then the in-process
-// simulated stage (drivers' SimStage) built from the rig's TRUE kinematics, because the simulated
-// camera renders what the camera sees at the stage's true pose; the measuring target is the rig's
-// static target `sim_target` (default: the rig's link target, in view at zero angles). Images are
-// rendered, detected and measured exactly as a real camera's would be; only the calibration comes
-// from the session's calibration file. Other camera sources are not in this build yet: they answer
-// NotAvailableError naming what is missing.
+// Devices come from the session: the stage from its URI (drivers' open_stage: PTU or Pelco-D on
+// a serial port or TCP), the camera from its source:
+//   "v4l2:/dev/videoN"  a live camera (ViSP's V4L2 grabber), intrinsics from "camera_model";
+//   "sim"               the simulated reference rig's main camera (core/sim renderer). With the
+//                       stage "sim:" the stage is the in-process SimStage built from the rig's
+//                       TRUE kinematics and the image is rendered at its true pose. With any other
+//                       stage (e.g. the PTU emulator over TCP) the image is rendered at the true
+//                       angles the readings stand for (the rig's encoder model), so the device's
+//                       reading quantisation is not seen by the simulated camera.
+// The measured target in a simulation is the rig's static target `sim_target` (default: the
+// link target), or a target moving along `sim_trajectory` (time from the session's opening and
+// from each track_start). Only the calibration comes from the session's calibration file.
+#include "plugin/session/rig_instrument.hpp"
+
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 
 #include "core/calibration/calibration_file.hpp"
 #include "core/measure/point_measurement.hpp"
 #include "core/sim/render.hpp"
 #include "core/sim/rig.hpp"
+#include "core/vision/camera_model.hpp"
 #include "core/vision/dot_detector.hpp"
 #include "core/vision/target_file.hpp"
+#include "drivers/camera/sim_camera_source.hpp"
+#include "drivers/camera/v4l2_camera_source.hpp"
+#include "drivers/devices/stage_uri.hpp"
+#include "drivers/sim/rig_stage_options.hpp"
 #include "drivers/sim/sim_stage.hpp"
-#include "plugin/session/rig_instrument.hpp"
 #include "plugin/session/session.hpp"
+#include "plugin/tracking/live_tracker.hpp"
+#include "plugin/tracking/trajectory.hpp"
 
 namespace omni {
 namespace {
 
 constexpr auto kMoveTimeout = std::chrono::seconds(30);
 constexpr auto kQueryTimeout = std::chrono::seconds(2);
-constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kSimFrameRateHz = 15.0;  ///< the renderer's pace on a 2-core machine
 
-double now_unix_s() {
-  using namespace std::chrono;
-  return duration<double>(system_clock::now().time_since_epoch()).count();
-}
+using Seconds = std::chrono::duration<double>;
 
-class SimRigInstrument final : public Instrument {
+double now_unix_s() { return Seconds(std::chrono::system_clock::now().time_since_epoch()).count(); }
+
+/// The simulated world of a "sim" camera: where the measured target is, as time goes on.
+/// Thread-safe (the tracking thread renders while the session thread may ask for the truth).
+class SimWorld {
  public:
-  SimRigInstrument(sim::Rig rig, Calibration cal, DotTarget target, Rigid3d ref_from_target)
-      : rig_(std::move(rig)),
-        cal_(std::move(cal)),
-        target_(std::move(target)),
-        ref_from_target_(ref_from_target) {
-    drivers::SimStageOptions options = drivers::SimStageOptions{}.with_model(rig_.stage);
-    options.seed = rig_.seed;
-    options.pan.noise_sigma_rad = rig_.pan_noise.sigma_rad;
-    options.tilt.noise_sigma_rad = rig_.tilt_noise.sigma_rad;
-    stage_ = std::make_unique<drivers::SimStage>(options);
+  SimWorld(DotTarget target, Rigid3d static_ref_from_target,
+           std::optional<tracking::Trajectory> trajectory)
+      : target_(std::move(target)),
+        static_(static_ref_from_target),
+        trajectory_(std::move(trajectory)) {
+    restart();
+  }
+
+  /// Time 0 of the trajectory is now.
+  void restart() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    origin_unix_s_ = now_unix_s();
+  }
+
+  /// The target's pose at Unix time t, or nullopt while it is hidden.
+  std::optional<Rigid3d> ref_from_target_at(double unix_s) const {
+    if (!trajectory_) return static_;
+    const double t = unix_s - origin();
+    if (trajectory_->occluded(t)) return std::nullopt;
+    const Eigen::Vector3d centre((target_.cols - 1) * target_.pitch_m / 2.0,
+                                 (target_.rows - 1) * target_.pitch_m / 2.0, 0.0);
+    return trajectory_->ref_from_target(t, centre);
+  }
+
+  /// The reference point in R at Unix time t [m] (also while hidden).
+  Eigen::Vector3d truth_at(double unix_s) const {
+    if (!trajectory_) return static_ * target_.reference_point_in_target;
+    const Eigen::Vector3d centre((target_.cols - 1) * target_.pitch_m / 2.0,
+                                 (target_.rows - 1) * target_.pitch_m / 2.0, 0.0);
+    return trajectory_->ref_from_target(unix_s - origin(), centre) *
+           target_.reference_point_in_target;
+  }
+
+  const DotTarget& target() const { return target_; }
+
+ private:
+  double origin() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return origin_unix_s_;
+  }
+
+  DotTarget target_;
+  Rigid3d static_;
+  std::optional<tracking::Trajectory> trajectory_;
+  mutable std::mutex mutex_;
+  double origin_unix_s_ = 0;
+};
+
+/// Everything a RigInstrument is made of.
+struct RigParts {
+  std::unique_ptr<drivers::Stage> stage;
+  std::unique_ptr<drivers::CameraSource> camera;
+  vpCameraParameters intrinsics;
+  unsigned width_px = 0, height_px = 0;
+  Calibration calibration;
+  DotTarget target;
+  tracking::LiveTrackerOptions tracking;
+  std::string description;
+  std::shared_ptr<SimWorld> world;  ///< simulations only: the truth
+};
+
+class RigInstrument final : public Instrument {
+ public:
+  RigInstrument(RigParts parts, const SessionConfig& config) : p_(std::move(parts)) {
+    const auto apply = [&](drivers::Axis axis, const std::optional<std::pair<double, double>>& l) {
+      if (!l) return;
+      const drivers::AxisLimits hw = p_.stage->hardware_limits(axis);
+      if (l->first < hw.min_rad || l->second > hw.max_rad) {
+        std::ostringstream msg;
+        msg << std::string(drivers::axis_name(axis)) << " limits [" << l->first * 180 / M_PI << ", "
+            << l->second * 180 / M_PI << "] deg exceed the stage's hardware limits ["
+            << hw.min_rad * 180 / M_PI << ", " << hw.max_rad * 180 / M_PI << "] deg";
+        throw FormatError(config.path, "stage_limits_deg", msg.str());
+      }
+      p_.stage->set_user_limits(axis, drivers::AxisLimits{l->first, l->second});
+    };
+    apply(drivers::Axis::kPan, config.pan_limits_rad);
+    apply(drivers::Axis::kTilt, config.tilt_limits_rad);
+  }
+
+  ~RigInstrument() override {
+    try {
+      if (tracker_) tracker_->stop();
+    } catch (...) {
+      // Closing cannot report; the tracker has stopped the stage.
+    }
   }
 
   MeasuredPoint measure_point() override {
-    const drivers::AngleReading reading = stage_->angles(drivers::deadline_in(kQueryTimeout));
-    const Rigid3d cam_from_target = stage_->ref_from_cam_true().inverse() * ref_from_target_;
-    if (cam_from_target.translation().z() <= 0) {
-      throw NotVisibleError("target not in view: it is behind the camera");
-    }
-    const std::int64_t frame = next_frame_++;
-    const vpImage<unsigned char> image =
-        sim::render(rig_.main.intrinsics, rig_.main.width_px, rig_.main.height_px,
-                    {sim::PlanarObject{cam_from_target, target_}}, rig_.formation,
-                    rig_.seed * 1000003ULL + static_cast<std::uint64_t>(frame));
+    std::optional<drivers::CameraFrame> frame =
+        p_.camera->grab(drivers::deadline_in(kQueryTimeout));
+    if (!frame) throw DeviceError("the camera source has no more frames");
+    vision::check_image_size(
+        vision::CameraModel{"camera", p_.intrinsics, p_.width_px, p_.height_px},
+        frame->image.getWidth(), frame->image.getHeight(), "camera frame");
+    const drivers::AngleReading reading =
+        frame->angles ? *frame->angles : p_.stage->angles(drivers::deadline_in(kQueryTimeout));
     const vision::TargetObservation obs =
-        vision::detect_dot_target(image, rig_.main.intrinsics, target_);
-    MeasuredPoint p =
-        omni::measure_point(cal_, reading.pan_rad, reading.tilt_rad, obs.cam_from_target,
-                            obs.pose_covariance, target_.reference_point_in_target);
-    p.time_s = now_unix_s();
-    p.frame_id = frame;
-    p.reprojection_rms_px = obs.reprojection_rms_px;
-    p.dots_used = obs.dots_used;
-    return p;
+        vision::detect_dot_target(frame->image, p_.intrinsics, p_.target);
+    MeasuredPoint m =
+        omni::measure_point(p_.calibration, reading.pan_rad, reading.tilt_rad, obs.cam_from_target,
+                            obs.pose_covariance, p_.target.reference_point_in_target);
+    m.time_s = now_unix_s() - Seconds(drivers::SteadyClock::now() - frame->stamp).count();
+    m.frame_id = static_cast<std::int64_t>(frame->index);
+    m.reprojection_rms_px = obs.reprojection_rms_px;
+    m.dots_used = obs.dots_used;
+    return m;
   }
 
   void aim(const Eigen::Vector3d& p_in_ref) override {
-    const drivers::AngleReading now = stage_->angles(drivers::deadline_in(kQueryTimeout));
-    const double pan_true = cal_.model.encoder1.true_from_reading(now.pan_rad);
-    const double tilt_true = cal_.model.encoder2.true_from_reading(now.tilt_rad);
+    const TwoAxisModel& model = p_.calibration.model;
+    const drivers::AngleReading now = p_.stage->angles(drivers::deadline_in(kQueryTimeout));
     const auto solution =
-        cal_.model.aim(p_in_ref, Eigen::Vector3d::UnitZ(), pan_true, tilt_true, rig_.limits);
+        model.aim(p_in_ref, Eigen::Vector3d::UnitZ(), model.encoder1.true_from_reading(now.pan_rad),
+                  model.encoder2.true_from_reading(now.tilt_rad), true_limits());
     if (!solution) {
       std::ostringstream msg;
       msg << "aim: no solution within the stage limits for the point (" << p_in_ref.x() * 1e3
           << ", " << p_in_ref.y() * 1e3 << ", " << p_in_ref.z() * 1e3 << ") mm";
       throw OutOfReachError(msg.str());
     }
-    const double pan_reading = cal_.model.encoder1.reading_from_true(solution->pan_rad);
-    const double tilt_reading = cal_.model.encoder2.reading_from_true(solution->tilt_rad);
     try {
-      stage_->move_to(pan_reading, tilt_reading, drivers::deadline_in(kMoveTimeout));
+      p_.stage->move_to(model.encoder1.reading_from_true(solution->pan_rad),
+                        model.encoder2.reading_from_true(solution->tilt_rad),
+                        drivers::deadline_in(kMoveTimeout));
     } catch (const InvalidArgument& e) {
       throw OutOfReachError(std::string("aim: ") + e.what());
     }
@@ -96,80 +186,217 @@ class SimRigInstrument final : public Instrument {
   Eigen::Vector3d aim_point() const override {
     if (aim_point_) return *aim_point_;
     // After start or home: the point 2 m along the optical axis at the current angles.
-    const drivers::AngleReading now = stage_->angles(drivers::deadline_in(kQueryTimeout));
-    return cal_.model.ref_from_cam_readings(now.pan_rad, now.tilt_rad) * Eigen::Vector3d(0, 0, 2.0);
+    const drivers::AngleReading now = p_.stage->angles(drivers::deadline_in(kQueryTimeout));
+    return p_.calibration.model.ref_from_cam_readings(now.pan_rad, now.tilt_rad) *
+           Eigen::Vector3d(0, 0, 2.0);
   }
 
   void home() override {
-    stage_->home(drivers::deadline_in(kMoveTimeout));
+    p_.stage->home(drivers::deadline_in(kMoveTimeout));
     homed_ = true;
     aim_point_.reset();
   }
 
   InstrumentStatus status() const override {
-    const drivers::AngleReading now = stage_->angles(drivers::deadline_in(kQueryTimeout));
+    // While tracking, the stage belongs to the tracking thread: report its newest reading.
+    const drivers::AngleReading now = tracker_
+                                          ? tracker_->stats().last_reading
+                                          : p_.stage->angles(drivers::deadline_in(kQueryTimeout));
     InstrumentStatus s;
     s.homed = homed_;
     s.pan_rad = now.pan_rad;
     s.tilt_rad = now.tilt_rad;
-    s.description = "simulated rig " + rig_.name + " (" + stage_->describe() + ", rendered camera)";
+    s.tracking = tracker_ && tracker_->running();
+    s.description = p_.description;
+    const tracking::LiveStats t = tracker_ ? tracker_->stats() : last_stats_;
+    s.track.frames = t.frames;
+    s.track.measured = t.measured;
+    s.track.lock_lost_frames = t.lock_lost_frames;
+    s.track.reacquisitions = t.reacquisitions;
+    s.track.max_pixel_error_px = t.max_pixel_error_px;
+    s.track.loop_s_total = t.loop_s_total;
+    s.track.elapsed_s = t.elapsed_s;
+    s.track.state = t.frames > 0 ? servo::to_string(t.state) : "";
+    s.track.error = t.error;
     return s;
   }
 
-  /// Truth for tests: the target's reference point in R [m].
-  Eigen::Vector3d truth_in_ref() const {
-    return ref_from_target_ * target_.reference_point_in_target;
+  void track_start(PointCallback on_point) override {
+    if (tracker_) throw InvalidArgument("track_start: already tracking");
+    if (p_.world) p_.world->restart();
+    auto tracker = std::make_unique<tracking::LiveTracker>(*p_.stage, *p_.camera, p_.intrinsics,
+                                                           p_.calibration, p_.target, p_.tracking);
+    tracker->start(std::move(on_point));
+    tracker_ = std::move(tracker);
+    aim_point_.reset();
   }
 
+  void track_stop() override {
+    if (!tracker_) throw InvalidArgument("track_stop: not tracking");
+    std::unique_ptr<tracking::LiveTracker> tracker = std::move(tracker_);
+    try {
+      tracker->stop();  // rethrows the device error that ended the run, if any
+    } catch (...) {
+      last_stats_ = tracker->stats();
+      throw;
+    }
+    last_stats_ = tracker->stats();
+  }
+
+  const SimWorld* world() const { return p_.world.get(); }
+
  private:
-  sim::Rig rig_;
-  Calibration cal_;
-  DotTarget target_;
-  Rigid3d ref_from_target_;
-  std::unique_ptr<drivers::SimStage> stage_;
+  // The stage's limits are on readings; aiming works in true angles.
+  StageLimits true_limits() const {
+    const StageLimits r = tracking::limits_of(*p_.stage);
+    const TwoAxisModel& m = p_.calibration.model;
+    StageLimits t;
+    t.pan_min = m.encoder1.true_from_reading(r.pan_min);
+    t.pan_max = m.encoder1.true_from_reading(r.pan_max);
+    t.tilt_min = m.encoder2.true_from_reading(r.tilt_min);
+    t.tilt_max = m.encoder2.true_from_reading(r.tilt_max);
+    return t;
+  }
+
+  RigParts p_;
+  std::unique_ptr<tracking::LiveTracker> tracker_;
+  tracking::LiveStats last_stats_;
   std::optional<Eigen::Vector3d> aim_point_;
-  std::int64_t next_frame_ = 0;
   bool homed_ = false;
 };
 
-}  // namespace
-
-std::unique_ptr<Instrument> make_rig_instrument(const SessionConfig& config) {
-  if (config.camera != "sim") {
-    throw NotAvailableError(config.path + ": camera source \"" + config.camera +
-                            "\" is not available in this build (only \"sim\"): a recorded-"
-                            "sequence or V4L2 camera source for the live instrument is missing");
-  }
-  if (config.stage != "sim:") {
-    throw NotAvailableError(config.path +
-                            ": the simulated camera needs the in-process simulated "
-                            "stage (\"stage\": \"sim:\"), got \"" +
-                            config.stage + "\"");
-  }
-  if (config.rig_file.empty()) {
-    throw FormatError(config.path, "rig", "the simulated camera needs a rig file");
-  }
-  sim::Rig rig = sim::load_rig(config.rig_file);
-  Calibration cal;
+Calibration read_session_calibration(const SessionConfig& config) {
   try {
-    cal = read_calibration(config.calibration_file);
+    return read_calibration(config.calibration_file);
   } catch (const CalibrationError&) {
     throw;
   } catch (const Error& e) {
     throw CalibrationError(std::string("cannot use the calibration: ") + e.what());
   }
-  DotTarget target =
-      config.target_file.empty() ? rig.target : vision::load_target(config.target_file);
+}
+
+/// The simulated camera of `rig` on `stage`; `sim_stage` is the in-process SimStage, or null when
+/// the stage is a device (then the image is rendered at the readings' true angles).
+std::unique_ptr<drivers::CameraSource> sim_camera(const sim::Rig& rig, drivers::Stage& stage,
+                                                  drivers::SimStage* sim_stage,
+                                                  std::shared_ptr<SimWorld> world) {
+  auto frame_counter = std::make_shared<std::uint64_t>(0);
+  auto render = [rig, sim_stage, world, frame_counter](const drivers::AngleReading& r,
+                                                       vpImage<unsigned char>& image) {
+    const Rigid3d ref_from_cam =
+        sim_stage ? sim_stage->ref_from_cam_true()
+                  : rig.stage.ref_from_cam(rig.stage.encoder1.true_from_reading(r.pan_rad),
+                                           rig.stage.encoder2.true_from_reading(r.tilt_rad));
+    const double stamp_unix = now_unix_s() - Seconds(drivers::SteadyClock::now() - r.stamp).count();
+    std::vector<sim::PlanarObject> objects;
+    if (const auto ref_from_target = world->ref_from_target_at(stamp_unix)) {
+      const Rigid3d cam_from_target = ref_from_cam.inverse() * *ref_from_target;
+      if (cam_from_target.translation().z() > 0) objects.push_back({cam_from_target, rig.target});
+    }
+    image = sim::render(rig.main.intrinsics, rig.main.width_px, rig.main.height_px, objects,
+                        rig.formation, rig.seed * 1000003ULL + (*frame_counter)++);
+  };
+  return std::make_unique<drivers::SimCameraSource>(stage, render, rig.main.width_px,
+                                                    rig.main.height_px);
+}
+
+tracking::LiveTrackerOptions tracking_options(const SessionConfig& config, bool simulated) {
+  tracking::LiveTrackerOptions o;
+  o.frame_rate_hz = config.tracking.frame_rate_hz > 0 ? config.tracking.frame_rate_hz
+                                                      : (simulated ? kSimFrameRateHz : 0.0);
+  o.tracking.angles.time_offset_s = config.tracking.time_offset_s;
+  o.time_sigma_s = config.tracking.time_sigma_s;
+  if (config.tracking.goal_px) {
+    o.goal_at_principal_point = false;
+    o.tracking.goal_px = *config.tracking.goal_px;
+  }
+  // At 15 frames/s a reading per frame is 67 ms apart: allow the loop to extrapolate that far.
+  o.tracking.angles.max_extrapolation_s = 0.1;
+  return o;
+}
+
+std::unique_ptr<Instrument> make_simulated(const SessionConfig& config) {
+  if (config.rig_file.empty()) {
+    throw FormatError(config.path, "rig", "the simulated camera needs a rig file");
+  }
+  sim::Rig rig = sim::load_rig(config.rig_file);
+  RigParts parts;
+  parts.calibration = read_session_calibration(config);
+  parts.target = config.target_file.empty() ? rig.target : vision::load_target(config.target_file);
+  std::optional<tracking::Trajectory> trajectory;
+  if (!config.sim_trajectory_file.empty()) {
+    trajectory = tracking::Trajectory::load(config.sim_trajectory_file);
+  }
   const std::string name = config.sim_target.empty() ? rig.link_target : config.sim_target;
-  const Rigid3d ref_from_target = rig.static_target(name).ref_from_target;
-  return std::make_unique<SimRigInstrument>(std::move(rig), std::move(cal), std::move(target),
-                                            ref_from_target);
+  parts.world = std::make_shared<SimWorld>(rig.target, rig.static_target(name).ref_from_target,
+                                           std::move(trajectory));
+  drivers::SimStage* sim_stage = nullptr;
+  if (config.stage == "sim:") {
+    drivers::SimStageOptions options = drivers::sim_options_from_rig(config.rig_file);
+    auto stage = std::make_unique<drivers::SimStage>(options);
+    sim_stage = stage.get();
+    parts.stage = std::move(stage);
+  } else {
+    parts.stage = drivers::open_stage(config.stage);
+  }
+  parts.camera = sim_camera(rig, *parts.stage, sim_stage, parts.world);
+  parts.intrinsics = rig.main.intrinsics;
+  parts.width_px = rig.main.width_px;
+  parts.height_px = rig.main.height_px;
+  parts.tracking = tracking_options(config, true);
+  parts.description = "simulated rig " + rig.name + " (" + parts.stage->describe() +
+                      ", rendered camera" +
+                      (config.sim_trajectory_file.empty() ? "" : ", moving target") + ")";
+  return std::make_unique<RigInstrument>(std::move(parts), config);
+}
+
+}  // namespace
+
+std::unique_ptr<Instrument> make_rig_instrument(const SessionConfig& config) {
+  if (config.camera == "sim") return make_simulated(config);
+  if (!config.sim_trajectory_file.empty() || !config.sim_target.empty()) {
+    throw FormatError(config.path, config.sim_target.empty() ? "sim_trajectory" : "sim_target",
+                      "only a simulated camera (\"camera\": \"sim\") has a simulated target");
+  }
+  const std::string v4l2 = "v4l2:";
+  if (config.camera.rfind(v4l2, 0) != 0) {
+    throw NotAvailableError(config.path + ": camera source \"" + config.camera +
+                            "\" cannot drive a live instrument (use \"sim\" or "
+                            "\"v4l2:/dev/videoN\"; a recorded sequence is measured with "
+                            "`omnimeter measure`)");
+  }
+  if (config.camera_model_file.empty()) {
+    throw FormatError(config.path, "camera_model",
+                      "a live camera needs its intrinsics (a ViSP camera XML file)");
+  }
+  if (config.stage == "sim:") {
+    throw FormatError(config.path, "stage",
+                      "a live camera cannot see the simulated stage; name the real stage's URI");
+  }
+  const vision::CameraModel camera_model = vision::load_camera_xml(config.camera_model_file);
+  RigParts parts;
+  parts.calibration = read_session_calibration(config);
+  parts.target = vision::load_target(config.target_file);
+  parts.stage = drivers::open_stage(config.stage);
+  parts.camera = std::make_unique<drivers::V4l2CameraSource>(config.camera.substr(v4l2.size()));
+  parts.intrinsics = camera_model.params;
+  parts.width_px = camera_model.width;
+  parts.height_px = camera_model.height;
+  parts.tracking = tracking_options(config, false);
+  parts.description = "rig (" + parts.stage->describe() + ", " + parts.camera->describe() + ")";
+  return std::make_unique<RigInstrument>(std::move(parts), config);
 }
 
 Eigen::Vector3d rig_truth_in_ref(const Instrument& instrument) {
-  const auto* rig = dynamic_cast<const SimRigInstrument*>(&instrument);
-  if (!rig) throw InvalidArgument("rig_truth_in_ref: not a simulated rig instrument");
-  return rig->truth_in_ref();
+  return rig_truth_at(instrument, now_unix_s());
+}
+
+Eigen::Vector3d rig_truth_at(const Instrument& instrument, double unix_time_s) {
+  const auto* rig = dynamic_cast<const RigInstrument*>(&instrument);
+  if (!rig || !rig->world()) {
+    throw InvalidArgument("rig truth: not a simulated rig instrument");
+  }
+  return rig->world()->truth_at(unix_time_s);
 }
 
 }  // namespace omni

@@ -96,8 +96,8 @@ void Session::track_start(FramedCallback on_point) {
 
 void Session::track_stop() {
   std::lock_guard<std::mutex> lock(mutex_);
+  tracking_ = false;  // even if stopping reports an error: the run has ended either way
   instrument_->track_stop();
-  tracking_ = false;
 }
 
 std::unique_ptr<Instrument> make_instrument(const SessionConfig& config) {

@@ -109,6 +109,36 @@ void read_frame(const io::JsonFile& f, SessionConfig& c) {
   c.frame_from_ref = make_rigid<double>(rot, f.vec3(n, "translation_mm", w) * 1e-3);
 }
 
+TrackingConfig read_tracking(const io::JsonFile& f) {
+  TrackingConfig t;
+  if (!f.has(f.root(), "tracking")) return t;
+  const nlohmann::json& n = f.at(f.root(), "tracking");
+  const std::string w = "tracking";
+  if (!n.is_object()) f.fail(w, "expected an object");
+  t.frame_rate_hz = f.number_or(n, "frame_rate_hz", t.frame_rate_hz, w);
+  if (!(t.frame_rate_hz >= 0 && t.frame_rate_hz <= 1000)) {
+    f.fail(w + ".frame_rate_hz", "expected a value in [0, 1000] (0: as frames come)");
+  }
+  t.time_offset_s = f.number_or(n, "time_offset_ms", 0.0, w) * 1e-3;
+  if (!(std::abs(t.time_offset_s) <= 10.0)) {
+    f.fail(w + ".time_offset_ms", "expected a value within ±10000 ms");
+  }
+  t.time_sigma_s = f.number_or(n, "time_sigma_ms", t.time_sigma_s * 1e3, w) * 1e-3;
+  if (!(t.time_sigma_s >= 0 && t.time_sigma_s <= 1.0)) {
+    f.fail(w + ".time_sigma_ms", "expected a value in [0, 1000]");
+  }
+  if (f.has(n, "goal_px")) {
+    const nlohmann::json& g = f.at(n, "goal_px", w);
+    if (!g.is_array() || g.size() != 2 || !g[0].is_number() || !g[1].is_number()) {
+      f.fail(w + ".goal_px", "expected [u, v] in pixels");
+    }
+    const Eigen::Vector2d goal(g[0].get<double>(), g[1].get<double>());
+    if (!goal.allFinite()) f.fail(w + ".goal_px", "expected finite numbers");
+    t.goal_px = goal;
+  }
+  return t;
+}
+
 }  // namespace
 
 SessionConfig load_session_config(const std::string& path) {
@@ -131,6 +161,20 @@ SessionConfig load_session_config(const std::string& path) {
   c.calibration_file = resolve(base, f.string(f.root(), "calibration"));
   if (f.has(f.root(), "sim_target")) c.sim_target = f.string(f.root(), "sim_target");
   if (f.has(f.root(), "target")) c.target_file = resolve(base, f.string(f.root(), "target"));
+  if (f.has(f.root(), "sim_trajectory")) {
+    c.sim_trajectory_file = resolve(base, f.string(f.root(), "sim_trajectory"));
+  }
+  if (f.has(f.root(), "camera_model")) {
+    c.camera_model_file = resolve(base, f.string(f.root(), "camera_model"));
+  }
+  c.tracking = read_tracking(f);
+  if (f.has(f.root(), "stage_limits_deg")) {
+    const nlohmann::json& n = f.at(f.root(), "stage_limits_deg");
+    if (!n.is_object())
+      f.fail("stage_limits_deg", "expected an object with \"pan\" and/or \"tilt\"");
+    if (f.has(n, "pan")) c.pan_limits_rad = limits(f, n, "pan", "stage_limits_deg", kDegToRad);
+    if (f.has(n, "tilt")) c.tilt_limits_rad = limits(f, n, "tilt", "stage_limits_deg", kDegToRad);
+  }
   read_frame(f, c);
   c.fake = read_fake(f);
   return c;

@@ -10,6 +10,12 @@
 //    "rig": "../rigs/paper-2024.json",          // optional: the simulated rig
 //    "calibration": "../calibrations/paper-2024.json",
 //    "target": "../targets/paper-7x7.json",
+//    "camera_model": "camera.xml",              // ViSP camera XML (live cameras; "sim" uses the
+//                                               // rig's main camera)
+//    "sim_trajectory": "../trajectories/t2.json",  // sim camera only: the target moves
+//    "stage_limits_deg": {"pan": [-170, 170], "tilt": [-30, 60]},  // optional user limits
+//    "tracking": {"frame_rate_hz": 15, "time_offset_ms": 0, "time_sigma_ms": 0.5,
+//                 "goal_px": [1296, 972]},       // optional, all keys optional
 //    "output_frame": {"name": "ref"}}           // or a user frame, see UserFrame
 //
 // Relative paths are resolved against the folder of the configuration file. Every error is a
@@ -19,6 +25,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "core/geometry/rigid.hpp"
 
@@ -40,15 +47,31 @@ struct FakeInstrumentConfig {
   double range_min_m = 0.3, range_max_m = 10.0;
 };
 
+/// "tracking": how the instrument follows a target (docs/tracking.md "Live tracking").
+struct TrackingConfig {
+  double frame_rate_hz = 0;      ///< "frame_rate_hz": pace the camera (0: as frames come; the
+                                 ///< simulated camera defaults to 15)
+  double time_offset_s = 0;      ///< "time_offset_ms": t_stage − t_camera
+  double time_sigma_s = 0.5e-3;  ///< "time_sigma_ms": its uncertainty, for Σ_p
+  std::optional<Eigen::Vector2d> goal_px;  ///< "goal_px": [u, v]; default the principal point
+};
+
 struct SessionConfig {
-  std::string path;              ///< the configuration file itself
-  std::string instrument;        ///< "rig" or "fake"
-  std::string camera;            ///< camera source URI (may be empty for "fake")
-  std::string stage;             ///< stage URI (may be empty for "fake")
-  std::string rig_file;          ///< resolved path, empty if absent
-  std::string calibration_file;  ///< resolved path (required)
-  std::string target_file;       ///< resolved path, empty if absent
-  std::string sim_target;        ///< "sim_target": the rig's static target measured (sim camera)
+  std::string path;                 ///< the configuration file itself
+  std::string instrument;           ///< "rig" or "fake"
+  std::string camera;               ///< camera source URI (may be empty for "fake")
+  std::string stage;                ///< stage URI (may be empty for "fake")
+  std::string rig_file;             ///< resolved path, empty if absent
+  std::string calibration_file;     ///< resolved path (required)
+  std::string target_file;          ///< resolved path, empty if absent
+  std::string sim_target;           ///< "sim_target": the rig's static target measured (sim camera)
+  std::string sim_trajectory_file;  ///< "sim_trajectory": the sim target moves along it instead
+  std::string camera_model_file;    ///< "camera_model": ViSP camera XML (required but for "sim")
+  TrackingConfig tracking;
+  /// "stage_limits_deg": {"pan": [min, max], "tilt": [min, max]} (either optional): the stage's
+  /// user limits on its READINGS [rad], inside its hardware limits (cables, mounting). Aiming and
+  /// tracking never command beyond them.
+  std::optional<std::pair<double, double>> pan_limits_rad, tilt_limits_rad;
   std::string frame_name = "ref";
   /// p_in_frame = frame_from_ref * p_in_ref; identity for "ref".
   Rigid3d frame_from_ref = Rigid3d::Identity();

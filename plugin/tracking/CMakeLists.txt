@@ -5,5 +5,5 @@ file(GLOB omni_tracking_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 omni_add_library(tracking
   SOURCES ${omni_tracking_sources}
   PUBLIC_LINK omni::servo omni::kinematics omni::io omni::sim omni::vision omni::measure
-              omni::calibration
+              omni::calibration omni::drivers_camera
               nlohmann_json::nlohmann_json)

@@ -43,6 +43,15 @@ TEST_CASE("PTU driver: init reads resolution and limits; a move reads back withi
   CHECK(stage.arcsec_per_step(Axis::kPan) == Approx(23.142857));
   CHECK(stage.hardware_limits(Axis::kPan).max_rad == Approx(27999 * PtuRig::step()));
   CHECK(stage.hardware_limits(Axis::kTilt).min_rad == Approx(-7000 * PtuRig::step()));
+  // The fastest rate is the device's upper speed: accepted at it, refused just above it.
+  const double max_pan = stage.max_rate_rad_s(Axis::kPan);
+  CHECK(max_pan > 0.0);
+  CHECK(max_pan == Approx(rig.server->stage().options().pan.max_speed_rad_s).epsilon(1e-3));
+  CHECK_NOTHROW(stage.set_velocity(max_pan, 0.0, deadline_in(1s)));
+  CHECK_THROWS_AS(stage.set_velocity(1.05 * max_pan, 0.0, deadline_in(1s)), omni::InvalidArgument);
+  stage.stop(deadline_in(1s));
+  stage.wait_until_stopped(deadline_in(5s));
+  stage.move_to(0.0, 0.0, deadline_in(10s));
 
   const double pan = 0.2, tilt = -0.1;
   const TimePoint t0 = SteadyClock::now();

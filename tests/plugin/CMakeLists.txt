@@ -1,6 +1,11 @@
 # Tests of the faces: the session API, the C ABI (through a C host that dlopens the plugin) and the
 # I++ DME server.
 omni_add_test(session_test SOURCES session/session_test.cpp LINK omni::session TIMEOUT 60)
+# Real-time tracking through the session (rendered camera; SimStage and the PTU emulator on TCP).
+omni_add_test(tracking_session_test
+  SOURCES session/tracking_session_test.cpp
+  LINK omni::session omni::emulators omni::drivers_sim omni::io
+  TIMEOUT 120 LABELS slow)
 
 # The C host is compiled on its own and linked only with libdl: it sees the plugin as a host does.
 add_executable(capi_host_test capi_host_test.c)

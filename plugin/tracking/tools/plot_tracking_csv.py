@@ -1,6 +1,9 @@
 #!/usr/bin/env python3
 """Plots an `omnimeter track --out` CSV as SVG: pixel error (feature - goal) and measurement error
-(|measured - true| of the reference point) over time; frames without a lock shaded.
+(|measured - true| of the reference point) over time; frames without a lock shaded. When the CSV
+has the 1-sigma columns (sx_mm, sy_mm, sz_mm), the measurement panel shows the error Sigma_p
+predicts: a band up to sqrt(trace Sigma_p) (the predicted rms of |e|, "1 sigma") and a dashed line
+at 3 times that (clipped at the panel's top).
 
     plot_tracking_csv.py points.csv out.svg [title]
 
@@ -31,6 +34,10 @@ def main():
     for i, (key, label, log) in enumerate(panels):
         top = T + i * (ph + G)
         vals = [(tt, float(r[key])) for tt, r in zip(t, rows) if r[key] not in ("", None)]
+        sig = []
+        if key == "err_mm" and "sx_mm" in rows[0]:
+            sig = [(tt, math.sqrt(sum(float(r[c]) ** 2 for c in ("sx_mm", "sy_mm", "sz_mm"))))
+                   for tt, r in zip(t, rows) if r.get("sx_mm") not in ("", None)]
         out.append(f'<rect x="{L}" y="{top}" width="{W-L-R}" height="{ph}" fill="none" '
                    f'stroke="#888"/>')
         for tt, r in zip(t, rows):
@@ -43,18 +50,28 @@ def main():
             lo, hi = -2.0, max(1.0, math.ceil(math.log10(max(v for _, v in vals) + 1e-9)))
             f = lambda v: math.log10(max(v, 10 ** lo))
         else:
-            lo, hi = 0.0, max(v for _, v in vals) * 1.05 or 1.0
-            f = lambda v: v
+            lo, hi = 0.0, max([v for _, v in vals] + [v for _, v in sig]) * 1.05 or 1.0
+            f = lambda v: min(v, hi)
         y = lambda v: top + ph - (f(v) - lo) / (hi - lo) * ph
+        if sig:
+            band = " ".join(f"{x(tt):.1f},{y(v):.1f}" for tt, v in sig)
+            out.append(f'<polygon points="{x(sig[0][0]):.1f},{y(0):.1f} {band} '
+                       f'{x(sig[-1][0]):.1f},{y(0):.1f}" fill="#d9e8f5" stroke="none"/>')
+            dashed = " ".join(f"{x(tt):.1f},{y(3 * v):.1f}" for tt, v in sig)
+            out.append(f'<polyline points="{dashed}" fill="none" stroke="#7f7f7f" '
+                       f'stroke-width="1" stroke-dasharray="4,3"/>')
         ticks = [10 ** k for k in range(int(lo), int(hi) + 1)] if log else \
             [hi * k / 4 for k in range(5)]
         for tv in ticks:
             out.append(f'<line x1="{L-4}" x2="{W-R}" y1="{y(tv):.1f}" y2="{y(tv):.1f}" '
                        f'stroke="#eee"/>')
-            out.append(f'<text x="{L-6}" y="{y(tv)+4:.1f}" text-anchor="end">{tv:g}</text>')
+            out.append(f'<text x="{L-6}" y="{y(tv)+4:.1f}" text-anchor="end">{tv:.3g}</text>')
         pts = " ".join(f"{x(tt):.1f},{y(v):.1f}" for tt, v in vals)
         out.append(f'<polyline points="{pts}" fill="none" stroke="#1f77b4" stroke-width="1"/>')
         out.append(f'<text x="{L}" y="{top-4}">{label}</text>')
+        if sig:
+            out.append(f'<text x="{W-R}" y="{top-4}" text-anchor="end">band: 1 sigma '
+                       f'(sqrt trace Sigma_p); dashed: 3 sigma</text>')
     for k in range(6):
         tv = t0 + (t1 - t0) * k / 5
         out.append(f'<text x="{x(tv):.1f}" y="{H-22}" text-anchor="middle">{tv:.1f}</text>')

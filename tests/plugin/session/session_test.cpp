@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
+#include "core/io/atomic_file.hpp"
 #include "plugin/session/fake_instrument.hpp"
 #include "plugin/session/rig_instrument.hpp"
 #include "plugin/session/session.hpp"
@@ -156,7 +159,37 @@ TEST_CASE("rig session: the simulated paper-2024 rig measures its target within 
   CHECK(e.dot(at.covariance_in_frame_m2.inverse() * e) < 16.27);
   s->aim(Eigen::Vector3d(2.0, 0.0, 0.0));
   CHECK_THROWS_AS(s->measure_point(), omni::NotVisibleError);
+  // The rig's stage turns without limits: straight down is within reach.
+  CHECK_NOTHROW(s->aim(Eigen::Vector3d(0.0, 1.0, 0.0)));
+}
+
+TEST_CASE("rig session: the session's stage limits bound aiming") {
+  const char* share = std::getenv("OMNI_SHARE_DIR");
+  REQUIRE(share != nullptr);
+  nlohmann::json j = nlohmann::json::parse(
+      omni::io::read_file(std::string(share) + "/sessions/sim-paper-2024.json"));
+  const std::string dir = std::string(share) + "/sessions/";
+  for (const char* key : {"rig", "calibration", "target"}) {
+    j[key] = (std::filesystem::path(dir) / j[key].get<std::string>()).lexically_normal().string();
+  }
+  j["stage_limits_deg"] = {{"tilt", {-60.0, 60.0}}};
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "omnimeter-limited-session.json").string();
+  omni::io::write_file_atomic(path, j.dump());
+  auto s = omni::open_session(path);
+  std::remove(path.c_str());
   CHECK_THROWS_AS(s->aim(Eigen::Vector3d(0.0, 1.0, 0.0)), omni::OutOfReachError);
+  CHECK_NOTHROW(s->aim(Eigen::Vector3d(0.5, 0.3, 2.0)));
+
+  j["stage_limits_deg"] = {{"tilt", {-400.0, 60.0}}};
+  omni::io::write_file_atomic(path, j.dump());
+  try {
+    omni::open_session(path);
+    FAIL("opened");
+  } catch (const omni::FormatError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("stage_limits_deg") && Catch::Contains("hardware"));
+  }
+  std::remove(path.c_str());
 }
 
 TEST_CASE("rig session: a rig without its parts answers what is missing") {

@@ -1,0 +1,245 @@
+#include "plugin/tracking/live_tracker.hpp"
+
+#include <visp3/core/vpMeterPixelConversion.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/common/error.hpp"
+#include "core/vision/dot_tracker.hpp"
+#include "plugin/tracking/tracked_point.hpp"
+
+namespace omni::tracking {
+
+namespace {
+
+using Seconds = std::chrono::duration<double>;
+
+double unix_now_s() { return Seconds(std::chrono::system_clock::now().time_since_epoch()).count(); }
+
+servo::PixelIntrinsics pixel_intrinsics(const vpCameraParameters& cam) {
+  return {cam.get_px(), cam.get_py(), cam.get_u0(), cam.get_v0()};
+}
+
+// The options for this camera and stage: the goal at the principal point if asked, the servo's
+// rate limits no faster than the stage's (a little inside: the device refuses more).
+TrackingOptions for_devices(TrackingOptions t, const vpCameraParameters& cam, bool at_pp,
+                            const drivers::Stage& stage) {
+  if (at_pp) t.goal_px = Eigen::Vector2d(cam.get_u0(), cam.get_v0());
+  constexpr double kInside = 0.98;
+  t.servo.max_pan_rate_rad_s =
+      std::min(t.servo.max_pan_rate_rad_s, kInside * stage.max_rate_rad_s(drivers::Axis::kPan));
+  t.servo.max_tilt_rate_rad_s =
+      std::min(t.servo.max_tilt_rate_rad_s, kInside * stage.max_rate_rad_s(drivers::Axis::kTilt));
+  return t;
+}
+
+}  // namespace
+
+void LiveTrackerOptions::Check() const {
+  tracking.Check();
+  if (!(time_sigma_s >= 0.0) || !std::isfinite(time_sigma_s)) {
+    throw InvalidArgument("live tracking: time_sigma_s must be finite and >= 0");
+  }
+  if (!(frame_rate_hz >= 0.0) || !std::isfinite(frame_rate_hz)) {
+    throw InvalidArgument("live tracking: frame_rate_hz must be finite and >= 0");
+  }
+  if (!(device_timeout_s > 0.0) || !std::isfinite(device_timeout_s)) {
+    throw InvalidArgument("live tracking: device_timeout_s must be finite and > 0");
+  }
+}
+
+StageLimits limits_of(const drivers::Stage& stage) {
+  StageLimits l;
+  const drivers::AxisLimits hp = stage.hardware_limits(drivers::Axis::kPan);
+  const drivers::AxisLimits ht = stage.hardware_limits(drivers::Axis::kTilt);
+  const drivers::AxisLimits up = stage.user_limits(drivers::Axis::kPan);
+  const drivers::AxisLimits ut = stage.user_limits(drivers::Axis::kTilt);
+  l.pan_min = std::max(hp.min_rad, up.min_rad);
+  l.pan_max = std::min(hp.max_rad, up.max_rad);
+  l.tilt_min = std::max(ht.min_rad, ut.min_rad);
+  l.tilt_max = std::min(ht.max_rad, ut.max_rad);
+  return l;
+}
+
+LiveTracker::LiveTracker(drivers::Stage& stage, drivers::CameraSource& camera,
+                         vpCameraParameters intrinsics, Calibration calibration, DotTarget target,
+                         LiveTrackerOptions options)
+    : stage_(stage),
+      camera_(camera),
+      intrinsics_(intrinsics),
+      calibration_(std::move(calibration)),
+      target_(std::move(target)),
+      options_((options.Check(), options)),
+      loop_(calibration_.model, pixel_intrinsics(intrinsics_), limits_of(stage_),
+            for_devices(options_.tracking, intrinsics_, options_.goal_at_principal_point, stage_)),
+      vision_(std::make_unique<vision::DotTracker>(intrinsics_, target_)),
+      t0_(drivers::SteadyClock::now()),
+      unix_at_t0_(unix_now_s()) {}
+
+LiveTracker::~LiveTracker() {
+  try {
+    if (running()) stop();
+  } catch (...) {
+    // The destructor cannot report; stop() has already halted the stage and joined the thread.
+  }
+}
+
+double LiveTracker::seconds(drivers::TimePoint t) const { return Seconds(t - t0_).count(); }
+
+void LiveTracker::add_reading(const drivers::AngleReading& reading) {
+  const double t = seconds(reading.stamp);
+  if (!(t > last_reading_s_)) return;  // the same reading twice (a frame's and the query's)
+  loop_.add_reading({t, reading.pan_rad, reading.tilt_rad});
+  last_reading_s_ = t;
+}
+
+void LiveTracker::stop_stage_quietly(bool halt) noexcept {
+  try {
+    const auto deadline =
+        drivers::deadline_in(std::chrono::duration_cast<drivers::SteadyClock::duration>(
+            Seconds(options_.device_timeout_s)));
+    if (halt) {
+      stage_.halt(deadline);
+    } else {
+      stage_.stop(deadline);
+    }
+  } catch (...) {
+    // Stopping a stage that is gone cannot be done better than trying; the caller reports why.
+  }
+}
+
+std::optional<LiveFrame> LiveTracker::step() {
+  const auto timeout = std::chrono::duration_cast<drivers::SteadyClock::duration>(
+      Seconds(options_.device_timeout_s));
+  if (options_.frame_rate_hz > 0.0) {
+    const auto period = std::chrono::duration_cast<drivers::SteadyClock::duration>(
+        Seconds(1.0 / options_.frame_rate_hz));
+    const auto now = drivers::SteadyClock::now();
+    if (next_grab_ > now) std::this_thread::sleep_until(next_grab_);
+    next_grab_ = std::max(next_grab_ + period, now);
+  }
+  try {
+    std::optional<drivers::CameraFrame> frame = camera_.grab(drivers::deadline_in(timeout));
+    if (!frame) return std::nullopt;
+    if (frame->angles) add_reading(*frame->angles);
+    const drivers::AngleReading now_reading = stage_.angles(drivers::deadline_in(timeout));
+    add_reading(now_reading);
+
+    const auto wall0 = drivers::SteadyClock::now();
+    Observation obs;
+    obs.frame_id = static_cast<std::int64_t>(frame->index);
+    obs.exposure_time_s = seconds(frame->stamp);
+    // The camera's motion since the previous exposure, from the readings (vision's prediction).
+    std::optional<Rigid3d> ref_from_cam;
+    if (const auto at = loop_.angles().at_camera_time(obs.exposure_time_s)) {
+      ref_from_cam = calibration_.model.ref_from_cam_readings(at->pan_rad, at->tilt_rad);
+    }
+    if (ref_from_cam && prev_ref_from_cam_ && last_depth_m_ > 0) {
+      // Frame-to-frame dot tracking assumes small image motion: when the camera turned by more
+      // than a third of a dot pitch since the previous frame, detect afresh.
+      const double turn_rad =
+          Eigen::AngleAxisd((ref_from_cam->inverse() * *prev_ref_from_cam_).rotation()).angle();
+      const double pitch_rad = target_.pitch_m / last_depth_m_;
+      if (turn_rad > 0.3 * pitch_rad) vision_->reset();
+    }
+    try {
+      const vision::TargetObservation seen = vision_->process(frame->image);
+      const Eigen::Vector3d centre_in_target((target_.cols - 1) * target_.pitch_m / 2.0,
+                                             (target_.rows - 1) * target_.pitch_m / 2.0, 0.0);
+      obs.visible = true;
+      obs.feature_in_cam = seen.cam_from_target * centre_in_target;
+      obs.reference_in_cam = seen.cam_from_target * target_.reference_point_in_target;
+      obs.pose = Observation::Pose{seen.cam_from_target, seen.pose_covariance,
+                                   seen.reprojection_rms_px, seen.dots_used};
+      double u = 0, v = 0;
+      vpMeterPixelConversion::convertPoint(intrinsics_,
+                                           obs.feature_in_cam.x() / obs.feature_in_cam.z(),
+                                           obs.feature_in_cam.y() / obs.feature_in_cam.z(), u, v);
+      obs.feature_px = Eigen::Vector2d(u, v);
+      last_depth_m_ = obs.feature_in_cam.z();
+    } catch (const NotVisibleError& e) {
+      obs.visible = false;
+      obs.why_not = e.what();
+    }
+    prev_ref_from_cam_ = ref_from_cam;
+
+    LiveFrame out;
+    out.result = loop_.on_frame(obs, seconds(drivers::SteadyClock::now()));
+    stage_.set_velocity(out.result.command.pan_rad_s, out.result.command.tilt_rad_s,
+                        drivers::deadline_in(timeout));
+    out.point = tracked_point(calibration_, out.result, obs, target_.reference_point_in_target,
+                              options_.time_sigma_s);
+    out.point.time_s = unix_at_t0_ + out.result.exposure_time_s;
+    out.loop_s = Seconds(drivers::SteadyClock::now() - wall0).count();
+
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++stats_.frames;
+    if (out.point.ok()) ++stats_.measured;
+    if (out.result.state == servo::LockState::kTracking && out.result.measured) {
+      stats_.max_pixel_error_px =
+          std::max(stats_.max_pixel_error_px, out.result.pixel_error_px.norm());
+    }
+    stats_.lock_lost_frames = loop_.lock().lost_frames();
+    stats_.reacquisitions = loop_.lock().reacquisitions();
+    stats_.loop_s_total += out.loop_s;
+    stats_.elapsed_s = seconds(drivers::SteadyClock::now());
+    stats_.state = out.result.state;
+    stats_.last_reading = now_reading;
+    return out;
+  } catch (const Error&) {
+    stop_stage_quietly(true);
+    throw;
+  }
+}
+
+void LiveTracker::start(PointCallback on_point) {
+  if (!on_point) throw InvalidArgument("live tracking: no point callback");
+  if (running()) throw InvalidArgument("live tracking: already running");
+  stop_requested_ = false;
+  thread_error_.clear();
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    stats_.error.clear();
+  }
+  thread_ = std::thread([this, cb = std::move(on_point)] { run(cb); });
+}
+
+void LiveTracker::run(PointCallback on_point) {
+  try {
+    while (!stop_requested_) {
+      const std::optional<LiveFrame> f = step();
+      if (!f) break;  // a recording ended
+      if (f->point.ok()) on_point(f->point);
+    }
+  } catch (const std::exception& e) {
+    stop_stage_quietly(true);
+    thread_error_ = e.what();
+  } catch (...) {
+    stop_stage_quietly(true);
+    thread_error_ = "unknown error in the tracking thread";
+  }
+  if (!thread_error_.empty()) {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    stats_.error = thread_error_;
+  }
+}
+
+void LiveTracker::stop() {
+  stop_requested_ = true;
+  if (thread_.joinable()) thread_.join();
+  stop_stage_quietly(false);
+  if (!thread_error_.empty()) {
+    const std::string why = thread_error_;
+    thread_error_.clear();
+    throw DeviceError("tracking ended early: " + why);
+  }
+}
+
+LiveStats LiveTracker::stats() const {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  return stats_;
+}
+
+}  // namespace omni::tracking
