@@ -185,8 +185,11 @@ class RigInstrument final : public Instrument {
 
   Eigen::Vector3d aim_point() const override {
     if (aim_point_) return *aim_point_;
-    // After start or home: the point 2 m along the optical axis at the current angles.
-    const drivers::AngleReading now = p_.stage->angles(drivers::deadline_in(kQueryTimeout));
+    // After start, home or tracking: the point 2 m along the optical axis at the current angles
+    // (while tracking, the tracker's newest reading: the stage belongs to its thread).
+    const drivers::AngleReading now = tracker_
+                                          ? tracker_->stats().last_reading
+                                          : p_.stage->angles(drivers::deadline_in(kQueryTimeout));
     return p_.calibration.model.ref_from_cam_readings(now.pan_rad, now.tilt_rad) *
            Eigen::Vector3d(0, 0, 2.0);
   }

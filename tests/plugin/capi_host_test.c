@@ -302,6 +302,71 @@ static void test_sim_rig(const char* share) {
   api.close(s);
 }
 
+/* Tracking the rig's static target through the C ABI: the stage turns to centre it while points
+ * stream out on the library's thread; each is judged against the truth with its own covariance.
+ * The accumulator is written by the tracking thread only and read after track_stop joined it. */
+struct rig_track {
+  int points, inside, bad_struct;
+  double sum_d2, max_err_mm, first_pan_deg, last_pan_deg;
+};
+
+static void on_rig_point(const omnimeter_point* p, void* user) {
+  static const double truth_mm[3] = {105.07569485862953, -74.99496666188686, 2002.6943983856746};
+  struct rig_track* t = (struct rig_track*)user;
+  double e2 = 0, d2;
+  int j;
+  if (!p || p->struct_size != sizeof *p) {
+    ++t->bad_struct;
+    return;
+  }
+  d2 = mahalanobis2(p, truth_mm);
+  for (j = 0; j < 3; ++j) e2 += (p->xyz_mm[j] - truth_mm[j]) * (p->xyz_mm[j] - truth_mm[j]);
+  if (sqrt(e2) > t->max_err_mm) t->max_err_mm = sqrt(e2);
+  if (t->points == 0) t->first_pan_deg = p->pan_deg;
+  t->last_pan_deg = p->pan_deg;
+  t->sum_d2 += d2;
+  t->inside += d2 < 16.27;
+  ++t->points;
+}
+
+static void test_sim_rig_tracking(const char* share) {
+  omnimeter_session* s = NULL;
+  omnimeter_point p;
+  omnimeter_status_info info;
+  struct rig_track t = {0, 0, 0, 0.0, 0.0, 0.0, 0.0};
+  struct timespec pause = {3, 0};
+  omnimeter_status st = api.open(data_path(share, "sessions/sim-paper-2024.json"), &s);
+  expect_status(st, OMNIMETER_OK, NULL, "open sim-paper-2024.json for tracking");
+  if (!s) return;
+  st = api.track_start(s, on_rig_point, &t);
+  expect_status(st, OMNIMETER_OK, s, "rig track_start");
+  p.struct_size = sizeof p;
+  expect_status(api.measure_point(s, &p), OMNIMETER_E_BUSY, s, "rig measure while tracking");
+  info.struct_size = sizeof info;
+  st = api.get_status(s, &info);
+  expect_status(st, OMNIMETER_OK, s, "status while tracking");
+  CHECK(info.tracking == 1, "tracking flag %d while tracking", info.tracking);
+  nanosleep(&pause, NULL);
+  st = api.track_stop(s);
+  expect_status(st, OMNIMETER_OK, s, "rig track_stop");
+  printf(
+      "sim-paper-2024 tracking via the C ABI: %d points in 3 s, max 3-D error %.4f mm, "
+      "mean e'S^-1e %.2f, pan %.3f -> %.3f deg\n",
+      t.points, t.max_err_mm, t.points ? t.sum_d2 / t.points : 0.0, t.first_pan_deg,
+      t.last_pan_deg);
+  CHECK(t.bad_struct == 0, "%d callbacks with a bad point struct", t.bad_struct);
+  CHECK(t.points >= 10, "only %d tracked points in 3 s", t.points);
+  CHECK(t.inside >= t.points - 1, "%d of %d points outside their 99.9 %% ellipsoid",
+        t.points - t.inside, t.points);
+  CHECK(t.max_err_mm < 0.5, "max error %f mm", t.max_err_mm);
+  CHECK(fabs(t.last_pan_deg - t.first_pan_deg) > 0.5, "the stage did not turn (pan %f -> %f)",
+        t.first_pan_deg, t.last_pan_deg);
+  /* After the stop the session measures again. */
+  p.struct_size = sizeof p;
+  expect_status(api.measure_point(s, &p), OMNIMETER_OK, s, "rig measure after tracking");
+  api.close(s);
+}
+
 static void test_open_errors(const char* dir) {
   omnimeter_session* s = (omnimeter_session*)&s; /* must be reset to NULL on failure */
   omnimeter_status st;
@@ -383,6 +448,7 @@ int main(int argc, char** argv) {
   test_user_frame(argv[2]);
   test_tracking(argv[2]);
   test_sim_rig(argv[3]);
+  test_sim_rig_tracking(argv[3]);
   dlclose(lib);
   if (failures) {
     fprintf(stderr, "%d check(s) failed\n", failures);
