@@ -5,3 +5,4 @@ omni_add_test(vision_files_test SOURCES files_test.cpp LINK omni::vision omni::i
 omni_add_test(checkerboard_test SOURCES checkerboard_test.cpp LINK omni::vision omni::sim)
 omni_add_test(real_images_test SOURCES real_images_test.cpp LINK omni::vision)
 omni_add_test(circle_bias_test SOURCES circle_bias_test.cpp LINK omni::vision omni::sim)
+omni_add_test(dot_track_slip_test SOURCES dot_track_slip_test.cpp LINK omni::vision omni::sim)
