@@ -13,6 +13,22 @@ import math
 import sys
 
 
+def runs(seq):
+    """Splits [(t, value or None)] into runs of consecutive frames with a value (gaps: frames
+    without one, e.g. not measured), so that lines are not drawn across them."""
+    out, cur = [], []
+    for tt, v in seq:
+        if v is None:
+            if cur:
+                out.append(cur)
+            cur = []
+        else:
+            cur.append((tt, v))
+    if cur:
+        out.append(cur)
+    return out
+
+
 def main():
     src, dst = sys.argv[1], sys.argv[2]
     title = sys.argv[3] if len(sys.argv) > 3 else src
@@ -33,11 +49,16 @@ def main():
               ("err_mm", "measurement error [mm]", False)]
     for i, (key, label, log) in enumerate(panels):
         top = T + i * (ph + G)
-        vals = [(tt, float(r[key])) for tt, r in zip(t, rows) if r[key] not in ("", None)]
-        sig = []
+        val_runs = runs([(tt, float(r[key]) if r[key] not in ("", None) else None)
+                         for tt, r in zip(t, rows)])
+        vals = [p for run in val_runs for p in run]
+        sig_runs = []
         if key == "err_mm" and "sx_mm" in rows[0]:
-            sig = [(tt, math.sqrt(sum(float(r[c]) ** 2 for c in ("sx_mm", "sy_mm", "sz_mm"))))
-                   for tt, r in zip(t, rows) if r.get("sx_mm") not in ("", None)]
+            sig_runs = runs([(tt, math.sqrt(sum(float(r[c]) ** 2
+                                                for c in ("sx_mm", "sy_mm", "sz_mm")))
+                              if r.get("sx_mm") not in ("", None) else None)
+                             for tt, r in zip(t, rows)])
+        sig = [p for run in sig_runs for p in run]
         out.append(f'<rect x="{L}" y="{top}" width="{W-L-R}" height="{ph}" fill="none" '
                    f'stroke="#888"/>')
         for tt, r in zip(t, rows):
@@ -53,11 +74,11 @@ def main():
             lo, hi = 0.0, max([v for _, v in vals] + [v for _, v in sig]) * 1.05 or 1.0
             f = lambda v: min(v, hi)
         y = lambda v: top + ph - (f(v) - lo) / (hi - lo) * ph
-        if sig:
-            band = " ".join(f"{x(tt):.1f},{y(v):.1f}" for tt, v in sig)
-            out.append(f'<polygon points="{x(sig[0][0]):.1f},{y(0):.1f} {band} '
-                       f'{x(sig[-1][0]):.1f},{y(0):.1f}" fill="#d9e8f5" stroke="none"/>')
-            dashed = " ".join(f"{x(tt):.1f},{y(3 * v):.1f}" for tt, v in sig)
+        for run in sig_runs:
+            band = " ".join(f"{x(tt):.1f},{y(v):.1f}" for tt, v in run)
+            out.append(f'<polygon points="{x(run[0][0]):.1f},{y(0):.1f} {band} '
+                       f'{x(run[-1][0]):.1f},{y(0):.1f}" fill="#d9e8f5" stroke="none"/>')
+            dashed = " ".join(f"{x(tt):.1f},{y(3 * v):.1f}" for tt, v in run)
             out.append(f'<polyline points="{dashed}" fill="none" stroke="#7f7f7f" '
                        f'stroke-width="1" stroke-dasharray="4,3"/>')
         ticks = [10 ** k for k in range(int(lo), int(hi) + 1)] if log else \
@@ -66,8 +87,10 @@ def main():
             out.append(f'<line x1="{L-4}" x2="{W-R}" y1="{y(tv):.1f}" y2="{y(tv):.1f}" '
                        f'stroke="#eee"/>')
             out.append(f'<text x="{L-6}" y="{y(tv)+4:.1f}" text-anchor="end">{tv:.3g}</text>')
-        pts = " ".join(f"{x(tt):.1f},{y(v):.1f}" for tt, v in vals)
-        out.append(f'<polyline points="{pts}" fill="none" stroke="#1f77b4" stroke-width="1"/>')
+        for run in val_runs:
+            pts = " ".join(f"{x(tt):.1f},{y(v):.1f}" for tt, v in run)
+            out.append(f'<polyline points="{pts}" fill="none" stroke="#1f77b4" '
+                       f'stroke-width="1"/>')
         out.append(f'<text x="{L}" y="{top-4}">{label}</text>')
         if sig:
             out.append(f'<text x="{W-R}" y="{top-4}" text-anchor="end">band: 1 sigma '
