@@ -1,14 +1,148 @@
 // `omnimeter track`: follow a moving target with the stage and stream measured points
-// (docs/tracking.md). A thin adapter over omni::tracking::run_track.
+// (docs/tracking.md). Two ways:
+//  - simulation (default for a session with the simulated camera): omni::tracking::run_track, the
+//    closed loop in simulated time, reported against the truth;
+//  - live (`--mode live`, and always for a session with real devices): the session's instrument
+//    tracks in real time (Session::track_start, the same path as the C ABI) for --duration
+//    seconds or until SIGINT/SIGTERM; points are written to the CSV as they come (one flushed
+//    line each), the summary at the end. A simulated session in live mode is still scored
+//    against its truth.
 #include <fmt/core.h>
+#include <signal.h>
 
+#include <cmath>
+#include <fstream>
+#include <mutex>
 #include <string>
 
+#include "core/common/error.hpp"
 #include "core/io/atomic_file.hpp"
+#include "core/measure/sequence_measurement.hpp"
 #include "plugin/cli/command.hpp"
+#include "plugin/session/rig_instrument.hpp"
+#include "plugin/session/session.hpp"
 #include "plugin/tracking/track_run.hpp"
+#include "plugin/tracking/trajectory.hpp"
 
 namespace {
+
+struct LiveScore {
+  std::mutex mutex;
+  std::ofstream csv;
+  bool has_truth = false;
+  int points = 0, inside95 = 0;
+  double sum_err_m = 0, max_err_m = 0, sum_nees = 0, sum_sigma_m = 0;
+};
+
+bool session_is_simulated(const omni::SessionConfig& c) {
+  return c.instrument == "fake" || c.camera == "sim";
+}
+
+// Tracks live through the session; returns the summary JSON. Throws what the session throws.
+nlohmann::json run_live(const omni::tracking::TrackRequest& req, const std::string& csv_path) {
+  omni::SessionConfig config = omni::load_session_config(req.session_path);
+  if (!req.trajectory_path.empty()) {
+    if (config.camera != "sim") {
+      throw omni::InvalidArgument("track: --trajectory moves a simulated target; session " +
+                                  req.session_path +
+                                  " has a real camera, which follows the real target");
+    }
+    config.sim_trajectory_file = req.trajectory_path;
+  }
+  double duration_s = req.duration_s;
+  if (duration_s <= 0.0) {
+    duration_s = config.sim_trajectory_file.empty()
+                     ? 10.0
+                     : omni::tracking::Trajectory::load(config.sim_trajectory_file).duration_s();
+  }
+  omni::Session session(config, omni::make_instrument(config));
+  if (!config.sim_trajectory_file.empty()) {
+    // As an operator would: point the camera at where the simulated target starts (its time
+    // starts with tracking, so it is still there).
+    const omni::tracking::Trajectory t =
+        omni::tracking::Trajectory::load(config.sim_trajectory_file);
+    session.aim(session.config().frame_from_ref * t.centre_at(0.0));
+  }
+  LiveScore score;
+  try {
+    (void)omni::rig_truth_in_ref(session.instrument());
+    score.has_truth = true;
+  } catch (const omni::InvalidArgument&) {
+    score.has_truth = false;  // real devices: no truth to score against
+  }
+  if (!csv_path.empty()) {
+    score.csv.open(csv_path, std::ios::out | std::ios::trunc);
+    if (!score.csv) throw omni::Error("track: cannot write " + csv_path);
+    score.csv << omni::points_csv_header() << '\n' << std::flush;
+  }
+  // SIGINT/SIGTERM end the run cleanly; blocked before the tracking thread starts, so only the
+  // sigtimedwait below receives them.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  session.track_start([&](const omni::FramedPoint& p) {
+    std::lock_guard<std::mutex> lock(score.mutex);
+    ++score.points;
+    score.sum_sigma_m += std::sqrt(p.in_ref.covariance_m2.trace() / 3.0);
+    if (score.has_truth) {
+      const Eigen::Vector3d e =
+          p.in_ref.p_in_ref - omni::rig_truth_at(session.instrument(), p.in_ref.time_s);
+      const double d2 = e.dot(p.in_ref.covariance_m2.inverse() * e);
+      score.sum_err_m += e.norm();
+      score.max_err_m = std::max(score.max_err_m, e.norm());
+      score.sum_nees += d2;
+      score.inside95 += d2 < 7.815 ? 1 : 0;
+    }
+    if (score.csv.is_open()) {
+      omni::MeasuredRow row;
+      row.point = p.in_ref;
+      row.tag = "track";
+      score.csv << omni::points_csv_line(row) << '\n' << std::flush;
+    }
+  });
+  const timespec wait{static_cast<time_t>(duration_s),
+                      static_cast<long>((duration_s - std::floor(duration_s)) * 1e9)};
+  const bool interrupted = sigtimedwait(&stop_signals, nullptr, &wait) > 0;
+  std::string error;
+  try {
+    session.track_stop();
+  } catch (const omni::Error& e) {
+    error = e.what();
+  }
+  pthread_sigmask(SIG_UNBLOCK, &stop_signals, nullptr);
+  const omni::InstrumentStatus st = session.status();
+  nlohmann::json j;
+  j["format"] = "omnimeter.tracking_report";
+  j["version"] = 1;
+  j["mode"] = "live";
+  j["instrument"] = st.description;
+  j["frames"] = st.track.frames;
+  j["duration_s"] = st.track.elapsed_s;
+  j["frame_rate_hz"] = st.track.elapsed_s > 0 ? st.track.frames / st.track.elapsed_s : 0.0;
+  j["rate_hz"] = st.track.loop_s_total > 0 ? st.track.frames / st.track.loop_s_total : 0.0;
+  j["lock_lost_frames"] = st.track.lock_lost_frames;
+  j["reacquisitions"] = st.track.reacquisitions;
+  j["max_pixel_error_px"] = st.track.max_pixel_error_px;
+  j["measured_points"] = score.points;
+  j["mean_sigma_mm"] = score.points ? score.sum_sigma_m / score.points * 1e3 : 0.0;
+  if (score.has_truth && score.points > 0) {
+    j["mean_abs_err_mm"] = score.sum_err_m / score.points * 1e3;
+    j["max_abs_err_mm"] = score.max_err_m * 1e3;
+    j["nees_mean"] = score.sum_nees / score.points;
+    j["coverage95"] = static_cast<double>(score.inside95) / score.points;
+  } else {
+    j["mean_abs_err_mm"] = nullptr;  // no truth for real devices
+    j["max_abs_err_mm"] = nullptr;
+    j["nees_mean"] = nullptr;
+    j["coverage95"] = nullptr;
+  }
+  j["interrupted"] = interrupted;
+  j["error"] = error;
+  if (!error.empty()) j["state"] = "error";
+  return j;
+}
 
 omni::cli::RunFn setup(CLI::App& app) {
   auto req = std::make_shared<omni::tracking::TrackRequest>();
@@ -26,9 +160,10 @@ omni::cli::RunFn setup(CLI::App& app) {
   app.add_option("--json", *out_json, "Summary as JSON (frames, rate_hz, lock_lost_frames, ...)");
   app.add_option("--seed", req->seed, "Random seed of the simulation");
   app.add_option("--mode", req->mode,
-                 "Simulation: rendered (images + vision) or point (no images); default: rendered "
-                 "when the session names a rig")
-      ->check(CLI::IsMember({"rendered", "point"}));
+                 "rendered (simulated time, images + vision), point (simulated time, no images) "
+                 "or live (real time through the session's devices; the only mode for real "
+                 "devices); default: rendered when the session names a rig")
+      ->check(CLI::IsMember({"rendered", "point", "live"}));
   app.add_option("--fps", req->frame_rate_hz, "Camera frame rate [Hz]");
   app.add_option("--start-offset-deg", req->start_pan_offset_deg,
                  "Start this many degrees of pan off the target");
@@ -40,6 +175,28 @@ omni::cli::RunFn setup(CLI::App& app) {
       "--time-offset-ms", req->assumed_time_offset_ms,
       "Camera-to-stage clock offset the loop applies [ms] (t_stage = t_camera + offset)");
   return [req, out_csv, out_json]() {
+    const omni::SessionConfig config = omni::load_session_config(req->session_path);
+    if (req->mode == "live" || !session_is_simulated(config)) {
+      const nlohmann::json j = run_live(*req, *out_csv);
+      if (!out_json->empty()) omni::io::write_file_atomic(*out_json, j.dump(2) + "\n");
+      const auto num = [&](const char* key) {
+        return j[key].is_null() ? std::string("n/a") : fmt::format("{:.4f}", j[key].get<double>());
+      };
+      fmt::print(
+          "track (live, {}): {} frames in {:.1f} s ({:.1f} frames/s, loop {:.0f} Hz), {} points, "
+          "lock lost {} frames, {} re-acquisitions, max pixel error {:.2f} px, error mean {} mm "
+          "max {} mm, NEES {}{}\n",
+          j["instrument"].get<std::string>(), j["frames"].get<int>(), j["duration_s"].get<double>(),
+          j["frame_rate_hz"].get<double>(), j["rate_hz"].get<double>(),
+          j["measured_points"].get<int>(), j["lock_lost_frames"].get<int>(),
+          j["reacquisitions"].get<int>(), j["max_pixel_error_px"].get<double>(),
+          num("mean_abs_err_mm"), num("max_abs_err_mm"), num("nees_mean"),
+          j["interrupted"].get<bool>() ? " (interrupted)" : "");
+      if (!j["error"].get<std::string>().empty()) {
+        throw omni::DeviceError(j["error"].get<std::string>());
+      }
+      return 0;
+    }
     const omni::tracking::PointSimulationResult res = omni::tracking::run_track(*req);
     const nlohmann::json j = omni::tracking::to_json(res.summary);
     if (!out_csv->empty()) omni::tracking::write_points_csv(*out_csv, res.records);

@@ -380,8 +380,8 @@ std::unique_ptr<Instrument> make_rig_instrument(const SessionConfig& config) {
   RigParts parts;
   parts.calibration = read_session_calibration(config);
   parts.target = vision::load_target(config.target_file);
-  parts.stage = drivers::open_stage(config.stage);
   parts.camera = std::make_unique<drivers::V4l2CameraSource>(config.camera.substr(v4l2.size()));
+  parts.stage = drivers::open_stage(config.stage);
   parts.intrinsics = camera_model.params;
   parts.width_px = camera_model.width;
   parts.height_px = camera_model.height;

@@ -136,16 +136,13 @@ std::optional<LiveFrame> LiveTracker::step() {
     if (const auto at = loop_.angles().at_camera_time(obs.exposure_time_s)) {
       ref_from_cam = calibration_.model.ref_from_cam_readings(at->pan_rad, at->tilt_rad);
     }
-    if (ref_from_cam && prev_ref_from_cam_ && last_depth_m_ > 0) {
-      // Frame-to-frame dot tracking assumes small image motion: when the camera turned by more
-      // than a third of a dot pitch since the previous frame, detect afresh.
-      const double turn_rad =
-          Eigen::AngleAxisd((ref_from_cam->inverse() * *prev_ref_from_cam_).rotation()).angle();
-      const double pitch_rad = target_.pitch_m / last_depth_m_;
-      if (turn_rad > 0.3 * pitch_rad) vision_->reset();
-    }
     try {
-      const vision::TargetObservation seen = vision_->process(frame->image);
+      // The tracker predicts each dot from the camera's turn since the previous exposure, so fast
+      // stage motion does not make it slip (core/vision/dot_tracker.hpp).
+      const vision::TargetObservation seen =
+          ref_from_cam && prev_ref_from_cam_
+              ? vision_->process(frame->image, ref_from_cam->inverse() * *prev_ref_from_cam_)
+              : vision_->process(frame->image);
       const Eigen::Vector3d centre_in_target((target_.cols - 1) * target_.pitch_m / 2.0,
                                              (target_.rows - 1) * target_.pitch_m / 2.0, 0.0);
       obs.visible = true;
@@ -158,7 +155,6 @@ std::optional<LiveFrame> LiveTracker::step() {
                                            obs.feature_in_cam.x() / obs.feature_in_cam.z(),
                                            obs.feature_in_cam.y() / obs.feature_in_cam.z(), u, v);
       obs.feature_px = Eigen::Vector2d(u, v);
-      last_depth_m_ = obs.feature_in_cam.z();
     } catch (const NotVisibleError& e) {
       obs.visible = false;
       obs.why_not = e.what();

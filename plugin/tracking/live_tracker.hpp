@@ -117,7 +117,6 @@ class LiveTracker {
   double unix_at_t0_ = 0;
   double last_reading_s_ = -1e300;
   std::optional<Rigid3d> prev_ref_from_cam_;  ///< at the previous exposure (vision's prediction)
-  double last_depth_m_ = 0;                   ///< the target's depth when last seen [m]
   drivers::TimePoint next_grab_{};
 
   mutable std::mutex stats_mutex_;
