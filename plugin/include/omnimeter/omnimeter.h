@@ -103,7 +103,9 @@ OMNIMETER_API omnimeter_status omnimeter_measure_at(omnimeter_session* s,
  * May answer OMNIMETER_E_NOT_AVAILABLE where the instrument cannot track yet. */
 OMNIMETER_API omnimeter_status omnimeter_track_start(
     omnimeter_session* s, void (*on_point)(const omnimeter_point*, void* user), void* user);
-/** Stops tracking; when it returns no callback is running or will run. */
+/** Stops tracking; when it returns no callback is running or will run and the stage is stopped.
+ * Answers OMNIMETER_E_DEVICE (message in omnimeter_last_error) if a device error had ended the
+ * run early; tracking has ended either way. */
 OMNIMETER_API omnimeter_status omnimeter_track_stop(omnimeter_session* s);
 /** The message of the last failed call on s ("" after a success), valid until the next call on s.
  * With s == NULL: the last failure of omnimeter_open (or of a call given a NULL session) on the
