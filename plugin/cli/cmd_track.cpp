@@ -39,8 +39,12 @@ bool session_is_simulated(const omni::SessionConfig& c) {
 }
 
 // Tracks live through the session; returns the summary JSON. Throws what the session throws.
-nlohmann::json run_live(const omni::tracking::TrackRequest& req, const std::string& csv_path) {
+nlohmann::json run_live(const omni::tracking::TrackRequest& req, const std::string& csv_path,
+                        bool fps_given) {
   omni::SessionConfig config = omni::load_session_config(req.session_path);
+  config.tracking.time_offset_s = req.assumed_time_offset_ms * 1e-3;
+  config.tracking.time_sigma_s = req.time_sigma_ms * 1e-3;
+  if (fps_given) config.tracking.frame_rate_hz = req.frame_rate_hz;
   if (!req.trajectory_path.empty()) {
     if (config.camera != "sim") {
       throw omni::InvalidArgument("track: --trajectory moves a simulated target; session " +
@@ -164,20 +168,29 @@ omni::cli::RunFn setup(CLI::App& app) {
                  "or live (real time through the session's devices; the only mode for real "
                  "devices); default: rendered when the session names a rig")
       ->check(CLI::IsMember({"rendered", "point", "live"}));
-  app.add_option("--fps", req->frame_rate_hz, "Camera frame rate [Hz]");
+  CLI::Option* fps = app.add_option(
+      "--fps", req->frame_rate_hz,
+      "Camera frame rate [Hz] (simulations: 30; live: the session's tracking.frame_rate_hz)");
   app.add_option("--start-offset-deg", req->start_pan_offset_deg,
                  "Start this many degrees of pan off the target");
   app.add_option("--start-tilt-offset-deg", req->start_tilt_offset_deg,
                  "Start this many degrees of tilt off the target");
   app.add_option("--sim-time-offset-ms", req->true_time_offset_ms,
                  "Simulated camera-to-stage clock offset [ms]");
-  app.add_option(
+  CLI::Option* offset = app.add_option(
       "--time-offset-ms", req->assumed_time_offset_ms,
-      "Camera-to-stage clock offset the loop applies [ms] (t_stage = t_camera + offset)");
-  return [req, out_csv, out_json]() {
+      "Camera-to-stage clock offset the loop applies [ms] (t_stage = t_camera + offset); "
+      "default: the session's tracking.time_offset_ms");
+  CLI::Option* sigma = app.add_option(
+      "--time-sigma-ms", req->time_sigma_ms,
+      "1-sigma of that offset and of the exposure stamps [ms], for each point's covariance; "
+      "default: the session's tracking.time_sigma_ms (0.5)");
+  return [req, out_csv, out_json, offset, sigma, fps]() {
     const omni::SessionConfig config = omni::load_session_config(req->session_path);
+    if (offset->count() == 0) req->assumed_time_offset_ms = config.tracking.time_offset_s * 1e3;
+    if (sigma->count() == 0) req->time_sigma_ms = config.tracking.time_sigma_s * 1e3;
     if (req->mode == "live" || !session_is_simulated(config)) {
-      const nlohmann::json j = run_live(*req, *out_csv);
+      const nlohmann::json j = run_live(*req, *out_csv, fps->count() > 0);
       if (!out_json->empty()) omni::io::write_file_atomic(*out_json, j.dump(2) + "\n");
       const auto num = [&](const char* key) {
         return j[key].is_null() ? std::string("n/a") : fmt::format("{:.4f}", j[key].get<double>());

@@ -131,18 +131,14 @@ std::optional<LiveFrame> LiveTracker::step() {
     Observation obs;
     obs.frame_id = static_cast<std::int64_t>(frame->index);
     obs.exposure_time_s = seconds(frame->stamp);
-    // The camera's motion since the previous exposure, from the readings (vision's prediction).
-    std::optional<Rigid3d> ref_from_cam;
-    if (const auto at = loop_.angles().at_camera_time(obs.exposure_time_s)) {
-      ref_from_cam = calibration_.model.ref_from_cam_readings(at->pan_rad, at->tilt_rad);
-    }
     try {
-      // The tracker predicts each dot from the camera's turn since the previous exposure, so fast
-      // stage motion does not make it slip (core/vision/dot_tracker.hpp).
+      // The tracker predicts each dot from the camera's turn since the previous exposure and the
+      // target's estimated motion, so fast motion does not make it slip (dot_tracker.hpp).
+      const std::optional<Rigid3d> motion =
+          prev_exposure_s_ ? loop_.predicted_target_motion(obs.exposure_time_s, *prev_exposure_s_)
+                           : std::nullopt;
       const vision::TargetObservation seen =
-          ref_from_cam && prev_ref_from_cam_
-              ? vision_->process(frame->image, ref_from_cam->inverse() * *prev_ref_from_cam_)
-              : vision_->process(frame->image);
+          motion ? vision_->process(frame->image, *motion) : vision_->process(frame->image);
       const Eigen::Vector3d centre_in_target((target_.cols - 1) * target_.pitch_m / 2.0,
                                              (target_.rows - 1) * target_.pitch_m / 2.0, 0.0);
       obs.visible = true;
@@ -159,7 +155,7 @@ std::optional<LiveFrame> LiveTracker::step() {
       obs.visible = false;
       obs.why_not = e.what();
     }
-    prev_ref_from_cam_ = ref_from_cam;
+    prev_exposure_s_ = obs.exposure_time_s;
 
     LiveFrame out;
     out.result = loop_.on_frame(obs, seconds(drivers::SteadyClock::now()));

@@ -116,7 +116,7 @@ class LiveTracker {
   drivers::TimePoint t0_;
   double unix_at_t0_ = 0;
   double last_reading_s_ = -1e300;
-  std::optional<Rigid3d> prev_ref_from_cam_;  ///< at the previous exposure (vision's prediction)
+  std::optional<double> prev_exposure_s_;  ///< the previous frame's exposure (vision's prediction)
   drivers::TimePoint next_grab_{};
 
   mutable std::mutex stats_mutex_;

@@ -193,6 +193,12 @@ PointSimulationResult run_closed_loop(const Trajectory& trajectory, const PointS
         truth.stage_tilt_rate_rad_s = (newest.tilt_rad - before->tilt_rad) / 0.02;
       }
     }
+    {
+      if (k > 1) {
+        truth.cam_now_from_cam_prev =
+            loop.predicted_target_motion(truth.t_cam_s, truth.t_cam_s - 1.0 / o.frame_rate_hz);
+      }
+    }
     FrameRecord rec;
     rec.p_true_in_ref = truth.ref_from_target * target.reference_point_in_target;
     rec.pan_true_rad = stage.pan_true();

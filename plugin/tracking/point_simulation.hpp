@@ -78,6 +78,9 @@ struct FrameTruth {
   /// The stage's rates from its READINGS just before the exposure [rad/s] (what a real
   /// observer knows too: e.g. to expect large image motion).
   double stage_pan_rate_rad_s = 0, stage_tilt_rate_rad_s = 0;
+  /// The dot tracker's prediction (TrackingLoop::predicted_target_motion: the camera's turn from
+  /// the READINGS at both exposures and the target's estimated velocity). Empty on frame 1.
+  std::optional<Rigid3d> cam_now_from_cam_prev;
 };
 
 /// The cost of one observation's vision part (what a real camera pipeline would spend; rendering

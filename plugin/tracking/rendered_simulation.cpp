@@ -47,13 +47,8 @@ ObserveFn rendered_observer(const sim::Rig& rig, const PointSimulationOptions& o
   const uint64_t seed = rig.seed ^ (static_cast<uint64_t>(o.seed) << 32);
   const Eigen::Vector3d centre_in_target((target.cols - 1) * target.pitch_m / 2.0,
                                          (target.rows - 1) * target.pitch_m / 2.0, 0.0);
-  struct Depth {
-    double value = 2.0;  ///< last seen depth of the target [m]
-  };
-  auto last_depth_m = std::make_shared<Depth>();
-  const double frame_interval_s = 1.0 / o.frame_rate_hz;
-  return [tracker, cam, width, height, formation, target, seed, centre_in_target, last_depth_m,
-          frame_interval_s](const FrameTruth& truth, VisionCost& cost) {
+  return [tracker, cam, width, height, formation, target, seed, centre_in_target](
+             const FrameTruth& truth, VisionCost& cost) {
     std::vector<sim::PlanarObject> objects;
     if (!truth.occluded) {
       objects.push_back({truth.ref_from_cam.inverse() * truth.ref_from_target, target});
@@ -65,21 +60,17 @@ ObserveFn rendered_observer(const sim::Rig& rig, const PointSimulationOptions& o
     obs.exposure_time_s = truth.t_cam_s;
     const auto wall0 = std::chrono::steady_clock::now();
     const double cpu0 = thread_cpu_s();
-    // Frame-to-frame dot tracking assumes small motion; when the stage turns by more than a
-    // third of the dot pitch per frame (known from the readings), detect afresh instead: the
-    // cold detection orders the dots by the orientation cue, tracking could slip by one dot.
-    const double rate = std::hypot(truth.stage_pan_rate_rad_s, truth.stage_tilt_rate_rad_s);
-    const double px_per_frame = rate * cam.get_px() * frame_interval_s;
-    const double pitch_px = cam.get_px() * target.pitch_m / last_depth_m->value;
-    if (px_per_frame > 0.3 * pitch_px) tracker->reset();
     try {
-      const vision::TargetObservation seen = tracker->process(image);
+      // The tracker predicts the dots from the camera's turn since the previous frame (from the
+      // readings), so fast stage motion neither slips the grid nor forces a cold detection.
+      const vision::TargetObservation seen =
+          truth.cam_now_from_cam_prev ? tracker->process(image, *truth.cam_now_from_cam_prev)
+                                      : tracker->process(image);
       obs.visible = true;
       obs.feature_in_cam = seen.cam_from_target * centre_in_target;
       obs.reference_in_cam = seen.cam_from_target * target.reference_point_in_target;
       obs.pose = Observation::Pose{seen.cam_from_target, seen.pose_covariance,
                                    seen.reprojection_rms_px, seen.dots_used};
-      last_depth_m->value = std::max(0.1, obs.feature_in_cam.z());
       const vpImagePoint ip = sim::project_point(cam, obs.feature_in_cam);
       obs.feature_px = Eigen::Vector2d(ip.get_u(), ip.get_v());
     } catch (const NotVisibleError& e) {

@@ -128,6 +128,21 @@ FrameResult TrackingLoop::on_frame(const Observation& obs, double now_stage_s) {
   return out;
 }
 
+std::optional<Rigid3d> TrackingLoop::predicted_target_motion(double t_now_s,
+                                                             double t_prev_s) const {
+  const auto now = angles_.at_camera_time(t_now_s);
+  const auto prev = angles_.at_camera_time(t_prev_s);
+  if (!now || !prev) return std::nullopt;
+  Rigid3d moved = Rigid3d::Identity();
+  // Only a filter that has seen the target since its last reset knows how it moves.
+  const LockState s = lock_.state();
+  if (filter_.initialised() && s != LockState::kSearching && s != LockState::kFailed) {
+    moved.translation() = filter_.velocity() * (t_now_s - t_prev_s);
+  }
+  return model_.ref_from_cam_readings(now->pan_rad, now->tilt_rad).inverse() * moved *
+         model_.ref_from_cam_readings(prev->pan_rad, prev->tilt_rad);
+}
+
 JointRates TrackingLoop::follow(double now_s, const AngleReading& now_reading) {
   const double pan = model_.encoder1.true_from_reading(now_reading.pan_rad);
   const double tilt = model_.encoder2.true_from_reading(now_reading.tilt_rad);

@@ -89,6 +89,14 @@ class TrackingLoop {
   /// Processes a frame; `now_stage_s` is the time the command will be applied.
   FrameResult on_frame(const Observation& obs, double now_stage_s);
 
+  /// The dot tracker's prediction for an image exposed at camera time `t_now_s` after one at
+  /// `t_prev_s`: the change of the target's pose in the camera, as a motion M with
+  /// cam_from_target(now) ≈ M · cam_from_target(prev). From the readings at both exposures
+  /// through the model, and the target moving with the filter's velocity (its own rotation is not
+  /// predicted): M = cam_from_ref(now) · Translation(v·Δt) · ref_from_cam(prev). Empty without
+  /// readings at both times.
+  std::optional<Rigid3d> predicted_target_motion(double t_now_s, double t_prev_s) const;
+
   const servo::LockMonitor& lock() const { return lock_; }
   const servo::AngleHistory& angles() const { return angles_; }
   const TrackingOptions& options() const { return options_; }
