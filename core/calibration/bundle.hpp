@@ -57,10 +57,12 @@ struct BundleOptions {
 
 /// What the bundle found besides the calibration (for the study and diagnostics).
 struct BundleReport {
-  std::vector<Eigen::Vector2d> view_corrections_rad;  ///< per step (outside) / view (inside)
-  std::vector<Rigid3d> cam_from_ref;                  ///< outside-in: per aux camera
-  Rigid3d ref_from_board = Rigid3d::Identity();       ///< outside-in
-  std::vector<Rigid3d> ref_from_target;               ///< inside-out: per target
+  /// Per step (outside) / view (inside); joint: the outside-in steps, then the inside-out views.
+  std::vector<Eigen::Vector2d> view_corrections_rad;
+  std::vector<Rigid3d> cam_from_ref;             ///< outside-in: per aux camera
+  Rigid3d ref_from_board = Rigid3d::Identity();  ///< outside-in
+  std::vector<Rigid3d> ref_from_target;          ///< inside-out: per target
+  std::vector<double> pixel_sigma_px;            ///< per data set (joint: outside, inside)
   int iterations = 0;
   double solve_seconds = 0;
   double covariance_seconds = 0;
@@ -79,5 +81,19 @@ Calibration calibrate_bundle_inside_out(const InsideOutData& data,
                                         const BundleOptions& options = {},
                                         const TwoAxisModel* initial = nullptr,
                                         BundleReport* report = nullptr);
+
+/// Joint bundle: one adjustment of an outside-in and an inside-out data set of the same rig
+/// (docs/calibration.md "Joint bundle"). Shared: both axis lines, both encoder models, and R (the
+/// main camera at zero readings, which both data sets see). Each data set keeps its own nuisance
+/// parameters (aux extrinsics, board mount and link target; static target poses), its own
+/// per-view angle corrections and its own pixel σ. The inside-out views fix the axes in R
+/// without the outside-in link's weak rotation; the outside-in sweeps see both encoders turn
+/// through 360°, which the inside-out targets (±45° of pan) cannot. Started from the paper
+/// method on the outside-in data. The report's view corrections are the outside-in steps, then
+/// the inside-out views; per_camera_rms_px the aux cameras, then the main camera's inside-out
+/// views.
+Calibration calibrate_bundle_joint(const OutsideInData& outside, const InsideOutData& inside,
+                                   const BundleOptions& options = {},
+                                   BundleReport* report = nullptr);
 
 }  // namespace omni

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "core/common/error.hpp"
@@ -60,25 +61,31 @@ void check_observable_ranges(const std::string& what, int views, double pan_rang
   }
 }
 
-std::array<bool, Calibration::kNumParameters> add_model_blocks(ceres::Problem* problem,
-                                                               ModelBlocks* b,
-                                                               const BundleOptions& options,
-                                                               double pan_range_rad,
-                                                               double tilt_range_rad) {
-  std::array<bool, Calibration::kNumParameters> est{};
-  problem->AddParameterBlock(b->axis1, 6, new AxisLineManifold);
-  problem->AddParameterBlock(b->axis2, 6, new AxisLineManifold);
+BundleProblem::BundleProblem(const TwoAxisModel& start)
+    : problem([] {
+        ceres::Problem::Options po;
+        po.manifold_ownership = ceres::TAKE_OWNERSHIP;
+        return po;
+      }()),
+      model(start) {}
+
+void BundleProblem::add_model_blocks(const BundleOptions& options) {
+  ModelBlocks* b = &model;
+  std::array<bool, Calibration::kNumParameters>& est = estimated;
+  est.fill(false);
+  problem.AddParameterBlock(b->axis1, 6, new AxisLineManifold);
+  problem.AddParameterBlock(b->axis2, 6, new AxisLineManifold);
   for (int i = 0; i < 8; ++i) est[i] = true;
   double* scales[2] = {b->scale1, b->scale2};
   double* harms[2] = {b->harm1, b->harm2};
-  const double ranges[2] = {pan_range_rad, tilt_range_rad};
+  const double ranges[2] = {range.pan_span_rad(), range.tilt_span_rad()};
   for (int k = 0; k < 2; ++k) {
-    problem->AddParameterBlock(scales[k], 1);
-    problem->AddParameterBlock(harms[k], 4);
+    problem.AddParameterBlock(scales[k], 1);
+    problem.AddParameterBlock(harms[k], 4);
     if (options.estimate_scale) {
       est[8 + 5 * k] = true;
     } else {
-      problem->SetParameterBlockConstant(scales[k]);
+      problem.SetParameterBlockConstant(scales[k]);
     }
     bool harmonics = false;
     switch (options.harmonics) {
@@ -95,10 +102,47 @@ std::array<bool, Calibration::kNumParameters> add_model_blocks(ceres::Problem* p
     if (harmonics) {
       for (int i = 0; i < 4; ++i) est[9 + 5 * k + i] = true;
     } else {
-      problem->SetParameterBlockConstant(harms[k]);
+      problem.SetParameterBlockConstant(harms[k]);
     }
   }
-  return est;
+}
+
+Weighting* BundleProblem::add_weighting(const std::string& name, double sigma0_px) {
+  weightings.emplace_back();
+  initial_sigma_px.push_back(sigma0_px);
+  set_names.push_back(name);
+  return &weightings.back();
+}
+
+PointSet* BundleProblem::add_set(const PinholeKud& cam, std::vector<Eigen::Vector3d> points,
+                                 std::vector<Eigen::Vector2d> pixels, const Weighting* weighting,
+                                 int camera) {
+  PointSet s;
+  s.k = cam.parameters();
+  s.points = std::move(points);
+  s.pixels = std::move(pixels);
+  s.weights.assign(s.points.size(), 1.0);
+  s.weighting = weighting;
+  s.camera = camera;
+  sets.push_back(std::move(s));
+  return &sets.back();
+}
+
+void BundleProblem::add_corrections(std::vector<std::array<double, 2>>* corr,
+                                    const BundleOptions& options) {
+  const bool use_corr = options.pan_repeatability_rad > 0 && options.tilt_repeatability_rad > 0;
+  for (auto& c : *corr) {
+    problem.AddParameterBlock(c.data(), 2);
+    if (use_corr) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<CorrectionPrior, 2, 2>(new CorrectionPrior{
+              1.0 / options.pan_repeatability_rad, 1.0 / options.tilt_repeatability_rad}),
+          nullptr, c.data());
+      eliminate.push_back(c.data());
+    } else {
+      problem.SetParameterBlockConstant(c.data());
+    }
+  }
 }
 
 namespace {
@@ -122,10 +166,11 @@ void pixel_errors(const std::vector<PixelBlock>& blocks, std::vector<std::vector
 
 }  // namespace
 
-void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, double initial_sigma_px,
-                  Weighting* weighting, const std::vector<double*>& eliminate,
-                  const BundleOptions& options, int num_cameras, ResidualStats* stats,
+void solve_robust(BundleProblem* bp, const BundleOptions& options, ResidualStats* stats,
                   BundleReport* report) {
+  ceres::Problem* problem = &bp->problem;
+  std::vector<PixelBlock>& blocks = bp->blocks;
+  const int num_cameras = bp->num_cameras;
   ceres::Solver::Options so;
   so.num_threads = std::max(1, options.num_threads);
   so.max_num_iterations = options.max_iterations;
@@ -133,22 +178,35 @@ void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, doub
   so.parameter_tolerance = 1e-12;
   so.gradient_tolerance = 1e-12;
   so.logging_type = ceres::SILENT;
-  if (!eliminate.empty()) {
+  if (!bp->eliminate.empty()) {
     so.linear_solver_type = ceres::DENSE_SCHUR;
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     std::vector<double*> all;
     problem->GetParameterBlocks(&all);
     for (double* p : all) ordering->AddElementToGroup(p, 1);
-    for (double* p : eliminate) ordering->AddElementToGroup(p, 0);
+    for (double* p : bp->eliminate) ordering->AddElementToGroup(p, 0);
     so.linear_solver_ordering = ordering;
   } else {
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   }
+  // One pixel σ per data set (checkerboard corners and dot centres differ several-fold).
+  const size_t num_groups = bp->weightings.size();
+  std::map<const Weighting*, size_t> group_of;
+  for (size_t g = 0; g < num_groups; ++g) group_of[&bp->weightings[g]] = g;
+  std::vector<size_t> block_group(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) block_group[b] = group_of.at(blocks[b].set->weighting);
   const bool estimate_sigma = !(options.pixel_sigma_px > 0);
-  weighting->inv_sigma =
-      1.0 / (estimate_sigma ? std::max(1e-4, initial_sigma_px) : options.pixel_sigma_px);
+  for (size_t g = 0; g < num_groups; ++g) {
+    bp->weightings[g].inv_sigma =
+        1.0 / (estimate_sigma ? std::max(1e-4, bp->initial_sigma_px[g]) : options.pixel_sigma_px);
+  }
   int total_points = 0;
-  for (const auto& b : blocks) total_points += static_cast<int>(b.set->points.size());
+  std::vector<int> group_points(num_groups, 0);
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const int n = static_cast<int>(blocks[b].set->points.size());
+    total_points += n;
+    group_points[block_group[b]] += n;
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   int iterations = 0;
@@ -167,28 +225,33 @@ void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, doub
     // Warm restarts: the solution moves little, start with a wide trust region.
     so.initial_trust_region_radius = 1e12;
     pixel_errors(blocks, &err);
-    // σ from the inliers' errors (2 coordinates per point, the parameter count is negligible).
+    // σ per data set from its inliers' errors (2 coordinates per point, the parameter count is
+    // negligible).
     bool changed = false;
     if (estimate_sigma) {
-      double sq = 0;
-      int n = 0;
-      const double cut = options.huber_threshold / weighting->inv_sigma;
-      for (const auto& e : err)
-        for (double v : e)
+      std::vector<double> sq(num_groups, 0.0);
+      std::vector<int> n(num_groups, 0);
+      for (size_t b = 0; b < blocks.size(); ++b) {
+        const size_t g = block_group[b];
+        const double cut = options.huber_threshold / bp->weightings[g].inv_sigma;
+        for (double v : err[b])
           if (v <= 2 * cut) {
-            sq += v * v;
-            ++n;
+            sq[g] += v * v;
+            ++n[g];
           }
-      if (n > 0) {
-        const double sigma = std::max(1e-4, std::sqrt(sq / (2.0 * n)));
-        if (std::abs(sigma * weighting->inv_sigma - 1.0) > 0.1) changed = true;
-        weighting->inv_sigma = 1.0 / sigma;
+      }
+      for (size_t g = 0; g < num_groups; ++g) {
+        if (n[g] == 0) continue;
+        const double sigma = std::max(1e-4, std::sqrt(sq[g] / (2.0 * n[g])));
+        if (std::abs(sigma * bp->weightings[g].inv_sigma - 1.0) > 0.1) changed = true;
+        bp->weightings[g].inv_sigma = 1.0 / sigma;
       }
     }
     for (size_t b = 0; b < blocks.size(); ++b) {
       PointSet& s = *blocks[b].set;
+      const double inv_sigma = s.weighting->inv_sigma;
       for (size_t i = 0; i < s.points.size(); ++i) {
-        const double z = err[b][i] * weighting->inv_sigma;
+        const double z = err[b][i] * inv_sigma;
         const double w =
             z <= options.huber_threshold ? 1.0 : std::sqrt(options.huber_threshold / z);
         if (std::abs(w - s.weights[i]) > 1e-3) changed = true;
@@ -220,7 +283,12 @@ void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, doub
   stats->rms_px = total_points > 0 ? std::sqrt(sq / (2.0 * total_points)) : 0.0;
   stats->max_px = mx;
   stats->outliers = outliers;
-  stats->pixel_sigma_px = 1.0 / weighting->inv_sigma;
+  double pooled = 0;
+  for (size_t g = 0; g < num_groups; ++g) {
+    const double sigma = 1.0 / bp->weightings[g].inv_sigma;
+    pooled += group_points[g] * sigma * sigma;
+  }
+  stats->pixel_sigma_px = total_points > 0 ? std::sqrt(pooled / total_points) : 0.0;
   stats->per_camera_rms_px.clear();
   for (int c = 0; c < num_cameras; ++c) {
     stats->per_camera_rms_px.push_back(cam_n[c] ? std::sqrt(cam_sq[c] / (2.0 * cam_n[c])) : 0.0);
@@ -229,6 +297,8 @@ void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, doub
     report->iterations = iterations;
     report->final_cost = final_cost;
     report->solve_seconds = std::chrono::duration<double>(t1 - t0).count();
+    report->pixel_sigma_px.clear();
+    for (const Weighting& w : bp->weightings) report->pixel_sigma_px.push_back(1.0 / w.inv_sigma);
   }
 }
 
@@ -278,19 +348,29 @@ Calibration::Covariance model_covariance(ceres::Problem* problem, const ModelBlo
   return c;
 }
 
-void finish_calibration(ceres::Problem* problem, const ModelBlocks& b,
-                        const std::array<bool, Calibration::kNumParameters>& estimated,
-                        const std::vector<std::array<double, 2>>& corrections,
+void finish_calibration(BundleProblem* bp, const std::vector<std::array<double, 2>>& corrections,
                         const BundleOptions& options, const char* method, Calibration* out,
                         BundleReport* report) {
-  if (options.compute_covariance) out->covariance = model_covariance(problem, b, options, report);
-  out->model = b.model();
-  out->estimated = estimated;
+  if (options.compute_covariance) {
+    out->covariance = model_covariance(&bp->problem, bp->model, options, report);
+  }
+  out->model = bp->model.model();
+  out->estimated = bp->estimated;
   out->pan_repeatability_rad = options.pan_repeatability_rad;
   out->tilt_repeatability_rad = options.tilt_repeatability_rad;
+  out->valid_range = bp->range;
   out->provenance.method = method;
   out->provenance.date_utc = utc_now_iso8601();
   out->provenance.software_version = software_version();
+  if (bp->weightings.size() > 1) {
+    std::ostringstream notes;
+    notes << "pixel sigma per data set:";
+    for (size_t g = 0; g < bp->weightings.size(); ++g) {
+      notes << (g ? ", " : " ") << bp->set_names[g] << " " << 1.0 / bp->weightings[g].inv_sigma
+            << " px";
+    }
+    out->provenance.notes = notes.str();
+  }
   if (report) {
     report->view_corrections_rad.clear();
     for (const auto& c : corrections) report->view_corrections_rad.emplace_back(c[0], c[1]);

@@ -1,15 +1,19 @@
-// Internals shared by the two bundle calibrations (not an API): parameter blocks of the model,
-// the reprojection functors, robust weighting and the covariance in Calibration's order.
+// Internals shared by the bundle calibrations (not an API): parameter blocks of the model, the
+// reprojection functors, the two data layouts (outside-in, inside-out) as parts that add
+// themselves to one problem (alone, or both for the joint bundle), robust weighting and the
+// covariance in Calibration's order.
 #pragma once
 
 #include <ceres/ceres.h>
 
 #include <array>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/calibration/bundle.hpp"
+#include "core/calibration/paper_method.hpp"
 #include "core/calibration/pose_parameters.hpp"
 #include "core/calibration/projection.hpp"
 
@@ -216,24 +220,97 @@ struct PixelBlock {
   std::vector<double*> params;
 };
 
-/// Adds the model's blocks to `problem` with manifolds and constness from `options` and the
-/// reading ranges [rad]; returns the flags of estimated parameters (Calibration's order).
-std::array<bool, Calibration::kNumParameters> add_model_blocks(ceres::Problem* problem,
-                                                               ModelBlocks* b,
-                                                               const BundleOptions& options,
-                                                               double pan_range_rad,
-                                                               double tilt_range_rad);
+/// A bundle problem under construction: the model blocks every data set added to it shares,
+/// and per data set its own pixel σ (a Weighting group), point sets and pixel blocks. The data
+/// layouts below add themselves to one (outside-in, inside-out, or both for the joint bundle).
+/// Not movable: Ceres holds pointers into it.
+struct BundleProblem {
+  explicit BundleProblem(const TwoAxisModel& start);
+  BundleProblem(const BundleProblem&) = delete;
+  BundleProblem& operator=(const BundleProblem&) = delete;
+
+  ceres::Problem problem;
+  ModelBlocks model;
+  ReadingRange range;  ///< readings of every data set added (set before add_model_blocks)
+  std::array<bool, Calibration::kNumParameters> estimated{};  ///< filled by add_model_blocks
+  std::deque<Weighting> weightings;                           ///< one per data set
+  std::vector<double> initial_sigma_px;                       ///< per weighting
+  std::vector<std::string> set_names;                         ///< per weighting
+  std::deque<PointSet> sets;
+  std::vector<PixelBlock> blocks;
+  std::vector<double*> eliminate;  ///< the view corrections (first in the Schur ordering)
+  int num_cameras = 0;             ///< cameras of per_camera_rms_px
+
+  /// Adds the model's blocks with manifolds and constness from `options` and `range`.
+  void add_model_blocks(const BundleOptions& options);
+  /// A new pixel-σ group (one per data set), started from `initial_sigma_px` when estimated.
+  Weighting* add_weighting(const std::string& name, double initial_sigma_px);
+  /// A point set observed by `camera` (-1: not in the per-camera statistics).
+  PointSet* add_set(const PinholeKud& cam, std::vector<Eigen::Vector3d> points,
+                    std::vector<Eigen::Vector2d> pixels, const Weighting* weighting, int camera);
+  /// Adds each correction (δpan, δtilt) as a block with the repeatability prior (or constant
+  /// when a repeatability is 0). `corr` must not be resized afterwards.
+  void add_corrections(std::vector<std::array<double, 2>>* corr, const BundleOptions& options);
+};
 
 /// Refuses too few views or too small reading ranges (CalibrationError with the reason).
 void check_observable_ranges(const std::string& what, int views, double pan_range_rad,
                              double tilt_range_rad, const BundleOptions& options);
 
-/// Solves with σ estimation and Huber reweighting (BundleOptions), filling `stats`.
-/// `eliminate` are the blocks to put first in the Schur ordering (view corrections);
-/// `initial_sigma_px` the σ to start from when it is estimated (e.g. from the PnP residuals).
-void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, double initial_sigma_px,
-                  Weighting* weighting, const std::vector<double*>& eliminate,
-                  const BundleOptions& options, int num_cameras, ResidualStats* stats,
+// --- outside-in layout --------------------------------------------------------------------
+
+/// The outside-in nuisance parameters: aux extrinsics, board mount, link target, and one angle
+/// correction per stage step (ordered by step id).
+struct OutsideInBlocks {
+  std::vector<std::array<double, 6>> cam_from_ref;
+  std::array<double, 6> ref_from_board{}, ref_from_link{};
+  std::vector<std::array<double, 2>> corrections;
+};
+
+/// The outside-in start: the paper method on the same data and the pixel σ to start from.
+struct OutsideInStart {
+  Calibration paper;
+  PaperDiagnostics diag;
+  double sigma0_px = 0;
+};
+
+/// Readings of outside-in data; `steps` (may be null) receives the number of stage steps.
+ReadingRange outside_in_range(const OutsideInData& data, int* steps);
+OutsideInStart outside_in_start(const OutsideInData& data, const BundleOptions& options);
+/// Adds the outside-in data's residuals to `bp` (aux camera c is camera `first_camera + c` in
+/// the statistics). Nuisance parameters start from `start` and bp's current model, which must be
+/// `start.paper.model` or near it (the aux extrinsics are the paper method's, in its R).
+void add_outside_in(BundleProblem* bp, const OutsideInData& data, const OutsideInStart& start,
+                    const BundleOptions& options, int first_camera, OutsideInBlocks* nb);
+
+// --- inside-out layout --------------------------------------------------------------------
+
+/// The inside-out nuisance parameters: static target poses and one correction per view.
+struct InsideOutBlocks {
+  std::vector<std::array<double, 6>> ref_from_target;
+  std::vector<std::array<double, 2>> corrections;
+};
+
+/// Per-view PnP of inside-out data: the target poses' start and the pixel σ to start from.
+struct InsideOutStart {
+  std::vector<Rigid3d> cam_from_target;                   ///< per view
+  std::vector<std::vector<Eigen::Vector3d>> view_points;  ///< per view, the points seen
+  double sigma0_px = 0;
+};
+
+/// Validates inside-out data (InvalidArgument naming the view) and returns its readings.
+ReadingRange inside_out_range(const InsideOutData& data);
+InsideOutStart inside_out_start(const InsideOutData& data);
+/// Adds the inside-out data's residuals to `bp` (the main camera is camera `camera` in the
+/// statistics); the target poses start from bp's current model and `start`'s first view of each.
+void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOutStart& start,
+                    const BundleOptions& options, int camera, InsideOutBlocks* nb);
+
+// --- solving ------------------------------------------------------------------------------
+
+/// Solves with σ estimation (per data set) and Huber reweighting (BundleOptions), filling
+/// `stats` (pixel_sigma_px: the sets' σ pooled by their point counts) and the report.
+void solve_robust(BundleProblem* bp, const BundleOptions& options, ResidualStats* stats,
                   BundleReport* report);
 
 /// The 18×18 covariance of the model blocks (tangent space, Calibration's order); refuses a
@@ -241,11 +318,10 @@ void solve_robust(ceres::Problem* problem, std::vector<PixelBlock>& blocks, doub
 Calibration::Covariance model_covariance(ceres::Problem* problem, const ModelBlocks& b,
                                          const BundleOptions& options, BundleReport* report);
 
-/// The parts of a bundle's result both layouts share: covariance (if asked), model, estimated
-/// flags, repeatabilities, provenance (`method`), and the report's per-view angle corrections.
-void finish_calibration(ceres::Problem* problem, const ModelBlocks& b,
-                        const std::array<bool, Calibration::kNumParameters>& estimated,
-                        const std::vector<std::array<double, 2>>& corrections,
+/// The parts of a bundle's result every layout shares: covariance (if asked), model, estimated
+/// flags, repeatabilities, the valid range, provenance (`method`), and the report's per-view
+/// angle corrections.
+void finish_calibration(BundleProblem* bp, const std::vector<std::array<double, 2>>& corrections,
                         const BundleOptions& options, const char* method, Calibration* out,
                         BundleReport* report);
 

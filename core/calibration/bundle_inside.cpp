@@ -99,12 +99,12 @@ TwoAxisModel initial_from_screws(const InsideOutData& data,
 
 }  // namespace
 
-Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleOptions& options,
-                                        const TwoAxisModel* initial, BundleReport* report) {
-  options.check();
+namespace detail {
+
+ReadingRange inside_out_range(const InsideOutData& data) {
   data.camera.validate();
   const int n_targets = static_cast<int>(data.targets.size());
-  double pan_lo = 1e300, pan_hi = -1e300, tilt_lo = 1e300, tilt_hi = -1e300;
+  ReadingRange r;
   for (size_t i = 0; i < data.views.size(); ++i) {
     const TargetView& v = data.views[i];
     if (v.target < 0 || v.target >= n_targets) {
@@ -124,89 +124,88 @@ Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleO
     if (!std::isfinite(v.pan_reading_rad) || !std::isfinite(v.tilt_reading_rad)) {
       throw InvalidArgument("inside-out view " + std::to_string(i) + ": non-finite reading");
     }
-    pan_lo = std::min(pan_lo, v.pan_reading_rad);
-    pan_hi = std::max(pan_hi, v.pan_reading_rad);
-    tilt_lo = std::min(tilt_lo, v.tilt_reading_rad);
-    tilt_hi = std::max(tilt_hi, v.tilt_reading_rad);
+    r.add(v.pan_reading_rad, v.tilt_reading_rad);
   }
-  const double pan_range = data.views.empty() ? 0.0 : pan_hi - pan_lo;
-  const double tilt_range = data.views.empty() ? 0.0 : tilt_hi - tilt_lo;
-  detail::check_observable_ranges("inside-out bundle calibration",
-                                  static_cast<int>(data.views.size()), pan_range, tilt_range,
-                                  options);
+  return r;
+}
 
-  // Per-view PnP (initialisation of the axes and the target poses).
-  std::vector<Rigid3d> cam_from_target(data.views.size());
-  std::vector<std::vector<Eigen::Vector3d>> view_points(data.views.size());
+InsideOutStart inside_out_start(const InsideOutData& data) {
+  InsideOutStart s;
+  s.cam_from_target.resize(data.views.size());
+  s.view_points.resize(data.views.size());
   double pnp_sq = 0, pnp_dof = 0;
   for (size_t i = 0; i < data.views.size(); ++i) {
     const TargetView& v = data.views[i];
-    for (int id : v.point_ids) view_points[i].push_back(data.targets[v.target][id]);
+    for (int id : v.point_ids) s.view_points[i].push_back(data.targets[v.target][id]);
     double rms = 0;
-    cam_from_target[i] = pose_from_points(data.camera, view_points[i], v.points_px, &rms);
+    s.cam_from_target[i] = pose_from_points(data.camera, s.view_points[i], v.points_px, &rms);
     pnp_sq += rms * rms * 2.0 * v.points_px.size();
     pnp_dof += 2.0 * v.points_px.size() - 6.0;
   }
-  const double sigma0 = pnp_dof > 0 ? std::sqrt(pnp_sq / pnp_dof) : 0.1;
-  const TwoAxisModel start = initial ? *initial : initial_from_screws(data, cam_from_target);
-  std::vector<std::array<double, 6>> ref_from_target(n_targets);
+  s.sigma0_px = pnp_dof > 0 ? std::sqrt(pnp_sq / pnp_dof) : 0.1;
+  return s;
+}
+
+void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOutStart& start,
+                    const BundleOptions& options, int camera, InsideOutBlocks* nb) {
+  const TwoAxisModel model = bp->model.model();
+  const size_t n_targets = data.targets.size();
+  nb->ref_from_target.assign(n_targets, {0, 0, 0, 0, 0, 0});
   std::vector<bool> seen(n_targets, false);
   for (size_t i = 0; i < data.views.size(); ++i) {
     const TargetView& v = data.views[i];
     if (seen[v.target]) continue;
     seen[v.target] = true;
-    ref_from_target[v.target] = pose_parameters(
-        start.ref_from_cam_readings(v.pan_reading_rad, v.tilt_reading_rad) * cam_from_target[i]);
+    nb->ref_from_target[v.target] =
+        pose_parameters(model.ref_from_cam_readings(v.pan_reading_rad, v.tilt_reading_rad) *
+                        start.cam_from_target[i]);
   }
-
-  detail::ModelBlocks mb(start);
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  const auto est = detail::add_model_blocks(&problem, &mb, options, pan_range, tilt_range);
-  detail::Weighting weighting;
-  std::vector<detail::PointSet> sets(data.views.size());
-  std::vector<detail::PixelBlock> blocks;
-  std::vector<std::array<double, 2>> corr(data.views.size(), {0.0, 0.0});
-  const bool use_corr = options.pan_repeatability_rad > 0 && options.tilt_repeatability_rad > 0;
-  std::vector<double*> eliminate;
+  nb->corrections.assign(data.views.size(), {0.0, 0.0});
+  bp->add_corrections(&nb->corrections, options);
+  bp->num_cameras = std::max(bp->num_cameras, camera + 1);
+  const Weighting* w = bp->add_weighting("inside-out", start.sigma0_px);
+  ModelBlocks& mb = bp->model;
   for (size_t i = 0; i < data.views.size(); ++i) {
     const TargetView& v = data.views[i];
-    detail::PointSet& s = sets[i];
-    s.k = data.camera.parameters();
-    s.points = view_points[i];
-    s.pixels = v.points_px;
-    s.weights.assign(s.points.size(), 1.0);
-    s.weighting = &weighting;
-    s.camera = 0;
-    problem.AddParameterBlock(corr[i].data(), 2);
-    if (use_corr) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<detail::CorrectionPrior, 2, 2>(
-              new detail::CorrectionPrior{1.0 / options.pan_repeatability_rad,
-                                          1.0 / options.tilt_repeatability_rad}),
-          nullptr, corr[i].data());
-      eliminate.push_back(corr[i].data());
-    } else {
-      problem.SetParameterBlockConstant(corr[i].data());
-    }
-    auto* cost = new detail::SetCost<detail::InsideViewTransform>(
-        detail::InsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, &s,
-        {6, 6, 1, 4, 1, 4, 2, 6});
-    std::vector<double*> params{
-        mb.axis1,  mb.axis2, mb.scale1,      mb.harm1,
-        mb.scale2, mb.harm2, corr[i].data(), ref_from_target[v.target].data()};
-    problem.AddResidualBlock(cost, nullptr, params);
-    blocks.push_back({&s, cost, params});
+    PointSet* s = bp->add_set(data.camera, start.view_points[i], v.points_px, w, camera);
+    auto* cost = new SetCost<InsideViewTransform>(
+        InsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, s, {6, 6, 1, 4, 1, 4, 2, 6});
+    std::vector<double*> params{mb.axis1,
+                                mb.axis2,
+                                mb.scale1,
+                                mb.harm1,
+                                mb.scale2,
+                                mb.harm2,
+                                nb->corrections[i].data(),
+                                nb->ref_from_target[v.target].data()};
+    bp->problem.AddResidualBlock(cost, nullptr, params);
+    bp->blocks.push_back({s, cost, params});
   }
+}
+
+}  // namespace detail
+
+Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleOptions& options,
+                                        const TwoAxisModel* initial, BundleReport* report) {
+  options.check();
+  const ReadingRange range = detail::inside_out_range(data);
+  detail::check_observable_ranges("inside-out bundle calibration",
+                                  static_cast<int>(data.views.size()), range.pan_span_rad(),
+                                  range.tilt_span_rad(), options);
+  // Per-view PnP (initialisation of the axes and the target poses).
+  const detail::InsideOutStart start = detail::inside_out_start(data);
+  detail::BundleProblem bp(initial ? *initial : initial_from_screws(data, start.cam_from_target));
+  bp.range = range;
+  bp.add_model_blocks(options);
+  detail::InsideOutBlocks nb;
+  detail::add_inside_out(&bp, data, start, options, 0, &nb);
 
   Calibration out;
-  detail::solve_robust(&problem, blocks, sigma0, &weighting, eliminate, options, 1, &out.residuals,
-                       report);
-  detail::finish_calibration(&problem, mb, est, corr, options, "bundle_inside", &out, report);
+  detail::solve_robust(&bp, options, &out.residuals, report);
+  detail::finish_calibration(&bp, nb.corrections, options, "bundle_inside", &out, report);
   if (report) {
     report->ref_from_target.clear();
-    for (const auto& t : ref_from_target)
+    for (const auto& t : nb.ref_from_target)
       report->ref_from_target.push_back(pose_from_parameters(t.data()));
   }
   return out;

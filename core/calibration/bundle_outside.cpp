@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "core/calibration/bundle_detail.hpp"
@@ -24,91 +25,65 @@ void BundleOptions::check() const {
   if (!(max_direction_sigma_deg > 0) || !(max_point_sigma_m > 0)) bad("sigma limits must be > 0");
 }
 
-Calibration calibrate_bundle_outside_in(const OutsideInData& data, const BundleOptions& options,
-                                        BundleReport* report) {
-  options.check();
-  // Ranges first: the likeliest reason to refuse, before any fitting.
-  double pan_lo = 1e300, pan_hi = -1e300, tilt_lo = 1e300, tilt_hi = -1e300;
-  std::map<int, size_t> step_index;  // step id -> correction index
-  for (const BoardView& v : data.views) {
-    pan_lo = std::min(pan_lo, v.pan_reading_rad);
-    pan_hi = std::max(pan_hi, v.pan_reading_rad);
-    tilt_lo = std::min(tilt_lo, v.tilt_reading_rad);
-    tilt_hi = std::max(tilt_hi, v.tilt_reading_rad);
-    step_index.emplace(v.step, 0);
-  }
-  const double pan_range = data.views.empty() ? 0.0 : pan_hi - pan_lo;
-  const double tilt_range = data.views.empty() ? 0.0 : tilt_hi - tilt_lo;
-  detail::check_observable_ranges("outside-in bundle calibration",
-                                  static_cast<int>(step_index.size()), pan_range, tilt_range,
-                                  options);
+namespace detail {
 
-  // Start from the paper method (MATH.md: the seed's fits are the initial guess).
-  PaperDiagnostics diag;
+ReadingRange outside_in_range(const OutsideInData& data, int* steps) {
+  ReadingRange r;
+  std::set<int> ids;
+  for (const BoardView& v : data.views) {
+    r.add(v.pan_reading_rad, v.tilt_reading_rad);
+    ids.insert(v.step);
+  }
+  if (steps) *steps = static_cast<int>(ids.size());
+  return r;
+}
+
+OutsideInStart outside_in_start(const OutsideInData& data, const BundleOptions& options) {
+  // MATH.md: the seed's fits are the initial guess.
+  OutsideInStart s;
   PaperOptions popt;
   popt.min_views_per_axis = std::min(popt.min_views_per_axis, options.min_views);
   popt.min_views_per_axis = std::max(3, popt.min_views_per_axis);
-  const Calibration paper = calibrate_paper(data, popt, &diag);
-  const int num_cams = static_cast<int>(data.aux_cameras.size());
+  s.paper = calibrate_paper(data, popt, &s.diag);
+  // σ to start from: the PnP residuals of the paper method, corrected for PnP's 6 unknowns.
+  const double n_board = static_cast<double>(2 * data.board_points.size());
+  s.sigma0_px = s.paper.residuals.rms_px * std::sqrt(n_board / (n_board - 6.0));
+  return s;
+}
 
-  detail::ModelBlocks mb(paper.model);
-  std::vector<std::array<double, 6>> cam_from_ref(num_cams);
+void add_outside_in(BundleProblem* bp, const OutsideInData& data, const OutsideInStart& start,
+                    const BundleOptions& options, int first_camera, OutsideInBlocks* nb) {
+  const int num_cams = static_cast<int>(data.aux_cameras.size());
+  const TwoAxisModel model = bp->model.model();
+  nb->cam_from_ref.resize(num_cams);
   for (int c = 0; c < num_cams; ++c) {
-    cam_from_ref[c] = pose_parameters((diag.ref_from_aux0 * diag.aux0_from_aux[c]).inverse());
+    nb->cam_from_ref[c] =
+        pose_parameters((start.diag.ref_from_aux0 * start.diag.aux0_from_aux[c]).inverse());
   }
   // Board mount from the first view: ref_from_board = (M1·M2)⁻¹ · ref_from_cam_c · c_from_board.
   const BoardView& v0 = data.views.front();
   const Rigid3d c_from_board0 =
       pose_from_points(data.aux_cameras[v0.camera], data.board_points, v0.corners_px);
-  std::array<double, 6> ref_from_board = pose_parameters(
-      paper.model.ref_from_cam(v0.pan_reading_rad, v0.tilt_reading_rad).inverse() *
-      pose_from_parameters(cam_from_ref[v0.camera].data()).inverse() * c_from_board0);
-  std::array<double, 6> ref_from_link =
+  nb->ref_from_board = pose_parameters(
+      model.ref_from_cam(v0.pan_reading_rad, v0.tilt_reading_rad).inverse() *
+      pose_from_parameters(nb->cam_from_ref[v0.camera].data()).inverse() * c_from_board0);
+  nb->ref_from_link =
       pose_parameters(pose_from_points(data.main_camera, data.link_points, data.link_in_main_px));
+  std::map<int, size_t> step_index;  // step id -> correction index
+  for (const BoardView& v : data.views) step_index.emplace(v.step, 0);
   size_t n_steps = 0;
   for (auto& [step, idx] : step_index) idx = n_steps++;
-  std::vector<std::array<double, 2>> corr(n_steps, {0.0, 0.0});
+  nb->corrections.assign(n_steps, {0.0, 0.0});
+  bp->add_corrections(&nb->corrections, options);
+  bp->num_cameras = std::max(bp->num_cameras, first_camera + num_cams);
 
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  const auto est = detail::add_model_blocks(&problem, &mb, options, pan_range, tilt_range);
-  detail::Weighting weighting;
-  std::vector<detail::PointSet> sets;
-  sets.reserve(data.views.size() + 2);
-  std::vector<detail::PixelBlock> blocks;
-  auto make_set = [&](const PinholeKud& cam, const std::vector<Eigen::Vector3d>& pts,
-                      const std::vector<Eigen::Vector2d>& px, int camera) -> detail::PointSet* {
-    detail::PointSet s;
-    s.k = cam.parameters();
-    s.points = pts;
-    s.pixels = px;
-    s.weights.assign(pts.size(), 1.0);
-    s.weighting = &weighting;
-    s.camera = camera;
-    sets.push_back(std::move(s));
-    return &sets.back();
-  };
-  const bool use_corr = options.pan_repeatability_rad > 0 && options.tilt_repeatability_rad > 0;
-  std::vector<double*> eliminate;
-  for (size_t i = 0; i < n_steps; ++i) {
-    problem.AddParameterBlock(corr[i].data(), 2);
-    if (use_corr) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<detail::CorrectionPrior, 2, 2>(
-              new detail::CorrectionPrior{1.0 / options.pan_repeatability_rad,
-                                          1.0 / options.tilt_repeatability_rad}),
-          nullptr, corr[i].data());
-      eliminate.push_back(corr[i].data());
-    } else {
-      problem.SetParameterBlockConstant(corr[i].data());
-    }
-  }
+  const Weighting* w = bp->add_weighting("outside-in", start.sigma0_px);
+  ModelBlocks& mb = bp->model;
   for (const BoardView& v : data.views) {
-    detail::PointSet* s =
-        make_set(data.aux_cameras[v.camera], data.board_points, v.corners_px, v.camera);
-    auto* cost = new detail::SetCost<detail::OutsideViewTransform>(
-        detail::OutsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, s,
+    PointSet* s = bp->add_set(data.aux_cameras[v.camera], data.board_points, v.corners_px, w,
+                              first_camera + v.camera);
+    auto* cost = new SetCost<OutsideViewTransform>(
+        OutsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, s,
         {6, 6, 1, 4, 1, 4, 2, 6, 6});
     std::vector<double*> params{mb.axis1,
                                 mb.axis2,
@@ -116,39 +91,53 @@ Calibration calibrate_bundle_outside_in(const OutsideInData& data, const BundleO
                                 mb.harm1,
                                 mb.scale2,
                                 mb.harm2,
-                                corr[step_index[v.step]].data(),
-                                cam_from_ref[v.camera].data(),
-                                ref_from_board.data()};
-    problem.AddResidualBlock(cost, nullptr, params);
-    blocks.push_back({s, cost, params});
+                                nb->corrections[step_index[v.step]].data(),
+                                nb->cam_from_ref[v.camera].data(),
+                                nb->ref_from_board.data()};
+    bp->problem.AddResidualBlock(cost, nullptr, params);
+    bp->blocks.push_back({s, cost, params});
   }
   {  // The link: main camera (= R) and the link aux camera see the fixed target at zero.
-    detail::PointSet* sm = make_set(data.main_camera, data.link_points, data.link_in_main_px, -1);
-    auto* cm = new ceres::AutoDiffCostFunction<detail::MainStaticViewCost, ceres::DYNAMIC, 6>(
-        new detail::MainStaticViewCost{sm}, static_cast<int>(2 * sm->points.size()));
-    problem.AddResidualBlock(cm, nullptr, ref_from_link.data());
-    blocks.push_back({sm, cm, {ref_from_link.data()}});
-    detail::PointSet* sa = make_set(data.aux_cameras[data.link_camera], data.link_points,
-                                    data.link_in_aux_px, data.link_camera);
-    auto* ca = new ceres::AutoDiffCostFunction<detail::StaticViewCost, ceres::DYNAMIC, 6, 6>(
-        new detail::StaticViewCost{sa}, static_cast<int>(2 * sa->points.size()));
-    std::vector<double*> pa{cam_from_ref[data.link_camera].data(), ref_from_link.data()};
-    problem.AddResidualBlock(ca, nullptr, pa);
-    blocks.push_back({sa, ca, pa});
+    PointSet* sm = bp->add_set(data.main_camera, data.link_points, data.link_in_main_px, w, -1);
+    auto* cm = new ceres::AutoDiffCostFunction<MainStaticViewCost, ceres::DYNAMIC, 6>(
+        new MainStaticViewCost{sm}, static_cast<int>(2 * sm->points.size()));
+    bp->problem.AddResidualBlock(cm, nullptr, nb->ref_from_link.data());
+    bp->blocks.push_back({sm, cm, {nb->ref_from_link.data()}});
+    PointSet* sa = bp->add_set(data.aux_cameras[data.link_camera], data.link_points,
+                               data.link_in_aux_px, w, first_camera + data.link_camera);
+    auto* ca = new ceres::AutoDiffCostFunction<StaticViewCost, ceres::DYNAMIC, 6, 6>(
+        new StaticViewCost{sa}, static_cast<int>(2 * sa->points.size()));
+    std::vector<double*> pa{nb->cam_from_ref[data.link_camera].data(), nb->ref_from_link.data()};
+    bp->problem.AddResidualBlock(ca, nullptr, pa);
+    bp->blocks.push_back({sa, ca, pa});
   }
+}
+
+}  // namespace detail
+
+Calibration calibrate_bundle_outside_in(const OutsideInData& data, const BundleOptions& options,
+                                        BundleReport* report) {
+  options.check();
+  // Ranges first: the likeliest reason to refuse, before any fitting.
+  int steps = 0;
+  const ReadingRange range = detail::outside_in_range(data, &steps);
+  detail::check_observable_ranges("outside-in bundle calibration", steps, range.pan_span_rad(),
+                                  range.tilt_span_rad(), options);
+  const detail::OutsideInStart start = detail::outside_in_start(data, options);
+  detail::BundleProblem bp(start.paper.model);
+  bp.range = range;
+  bp.add_model_blocks(options);
+  detail::OutsideInBlocks nb;
+  detail::add_outside_in(&bp, data, start, options, 0, &nb);
 
   Calibration out;
-  // σ to start from: the PnP residuals of the paper method, corrected for PnP's 6 unknowns.
-  const double n_board = static_cast<double>(2 * data.board_points.size());
-  const double sigma0 = paper.residuals.rms_px * std::sqrt(n_board / (n_board - 6.0));
-  detail::solve_robust(&problem, blocks, sigma0, &weighting, eliminate, options, num_cams,
-                       &out.residuals, report);
-  detail::finish_calibration(&problem, mb, est, corr, options, "bundle_outside", &out, report);
+  detail::solve_robust(&bp, options, &out.residuals, report);
+  detail::finish_calibration(&bp, nb.corrections, options, "bundle_outside", &out, report);
   if (report) {
     report->cam_from_ref.clear();
-    for (const auto& c : cam_from_ref)
+    for (const auto& c : nb.cam_from_ref)
       report->cam_from_ref.push_back(pose_from_parameters(c.data()));
-    report->ref_from_board = pose_from_parameters(ref_from_board.data());
+    report->ref_from_board = pose_from_parameters(nb.ref_from_board.data());
   }
   return out;
 }

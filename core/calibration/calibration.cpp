@@ -1,6 +1,8 @@
 #include "core/calibration/calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 
 #include "core/common/error.hpp"
@@ -43,6 +45,68 @@ double Calibration::sigma(int i) const {
     throw InvalidArgument("Calibration::sigma: index " + std::to_string(i) + " out of range");
   }
   return std::sqrt(std::max(0.0, covariance(i, i)));
+}
+
+void ReadingRange::add(double pan_reading_rad, double tilt_reading_rad) {
+  if (!known) {
+    pan_min_rad = pan_max_rad = pan_reading_rad;
+    tilt_min_rad = tilt_max_rad = tilt_reading_rad;
+    known = true;
+    return;
+  }
+  pan_min_rad = std::min(pan_min_rad, pan_reading_rad);
+  pan_max_rad = std::max(pan_max_rad, pan_reading_rad);
+  tilt_min_rad = std::min(tilt_min_rad, tilt_reading_rad);
+  tilt_max_rad = std::max(tilt_max_rad, tilt_reading_rad);
+}
+
+void ReadingRange::merge(const ReadingRange& other) {
+  if (!other.known) return;
+  add(other.pan_min_rad, other.tilt_min_rad);
+  add(other.pan_max_rad, other.tilt_max_rad);
+}
+
+namespace {
+
+constexpr double kTurnRad = 2.0 * 3.14159265358979323846;
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+// Whether one axis's reading is covered by [lo, hi] widened by `margin` (a full turn covers all).
+bool axis_covers(double lo, double hi, double reading, double margin) {
+  if (hi - lo + 2 * margin >= kTurnRad) return true;
+  return reading >= lo - margin && reading <= hi + margin;
+}
+
+std::string axis_message(const char* name, double reading, double lo, double hi) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%s %.2f° outside the calibrated range [%.2f°, %.2f°]", name,
+                reading * kRadToDeg, lo * kRadToDeg, hi * kRadToDeg);
+  return buf;
+}
+
+}  // namespace
+
+bool Calibration::in_calibrated_range(double pan_reading_rad, double tilt_reading_rad,
+                                      double margin_rad) const {
+  if (!valid_range.known) return true;
+  const ReadingRange& r = valid_range;
+  return axis_covers(r.pan_min_rad, r.pan_max_rad, pan_reading_rad, margin_rad) &&
+         axis_covers(r.tilt_min_rad, r.tilt_max_rad, tilt_reading_rad, margin_rad);
+}
+
+std::string Calibration::extrapolation_message(double pan_reading_rad, double tilt_reading_rad,
+                                               double margin_rad) const {
+  if (!valid_range.known) return "";
+  const ReadingRange& r = valid_range;
+  std::string out;
+  if (!axis_covers(r.pan_min_rad, r.pan_max_rad, pan_reading_rad, margin_rad)) {
+    out = axis_message("pan", pan_reading_rad, r.pan_min_rad, r.pan_max_rad);
+  }
+  if (!axis_covers(r.tilt_min_rad, r.tilt_max_rad, tilt_reading_rad, margin_rad)) {
+    out += (out.empty() ? "" : "; ") +
+           axis_message("tilt", tilt_reading_rad, r.tilt_min_rad, r.tilt_max_rad);
+  }
+  return out.empty() ? out : "extrapolated: " + out;
 }
 
 std::string utc_now_iso8601() {

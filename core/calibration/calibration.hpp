@@ -53,14 +53,34 @@ struct ResidualStats {
 
 struct Provenance {
   std::string software_version;     ///< omnimeter's version
-  std::string method;               ///< "paper", "bundle_outside", "bundle_inside"
+  std::string method;               ///< "paper", "bundle_outside", "bundle_inside", "bundle_joint"
   std::string date_utc;             ///< ISO 8601, e.g. 2026-12-13T07:00:00Z
   std::vector<std::string> inputs;  ///< sequence folders / files the data came from
   std::string notes;
 };
 
+/// The encoder readings the calibration data covered [rad] (file: `valid_range_deg`). Outside
+/// them the model is extrapolated: the encoder harmonics and scale were fitted elsewhere (an
+/// inside-out calibration from ±45° of pan can be 48 mm off at 330°, and its covariance does not
+/// know it). `known` is false for a file written before the range was recorded.
+struct ReadingRange {
+  bool known = false;
+  double pan_min_rad = 0, pan_max_rad = 0;
+  double tilt_min_rad = 0, tilt_max_rad = 0;
+
+  /// Widens the range to include a reading pair (and sets `known`).
+  void add(double pan_reading_rad, double tilt_reading_rad);
+  /// The union of two ranges (an unknown one contributes nothing).
+  void merge(const ReadingRange& other);
+  double pan_span_rad() const { return known ? pan_max_rad - pan_min_rad : 0.0; }
+  double tilt_span_rad() const { return known ? tilt_max_rad - tilt_min_rad : 0.0; }
+};
+
 struct Calibration {
   static constexpr int kNumParameters = 18;
+  /// The margin by which a reading may pass the calibrated range before it counts as
+  /// extrapolated (measure_point's message).
+  static constexpr double kRangeMarginRad = 2.0 * 3.14159265358979323846 / 180.0;
   using Covariance = Eigen::Matrix<double, kNumParameters, kNumParameters>;
 
   TwoAxisModel model;
@@ -70,6 +90,18 @@ struct Calibration {
   double tilt_repeatability_rad = 0;  ///< σ of one tilt reading
   ResidualStats residuals;
   Provenance provenance;
+  ReadingRange valid_range;  ///< readings the data covered; every method fills it
+
+  /// Whether the readings lie inside the calibrated range widened by `margin_rad` on each side.
+  /// An axis whose data span a full turn (span + 2·margin >= 360°) covers every reading: its
+  /// periodic terms were observed all the way round and only the scale, whose error the
+  /// covariance carries, is extrapolated. An unknown range (an old file) covers everything.
+  bool in_calibrated_range(double pan_reading_rad, double tilt_reading_rad,
+                           double margin_rad = kRangeMarginRad) const;
+  /// "" inside the range, else "extrapolated: pan X° outside the calibrated range [a°, b°]" (and
+  /// likewise for tilt, joined by "; ").
+  std::string extrapolation_message(double pan_reading_rad, double tilt_reading_rad,
+                                    double margin_rad = kRangeMarginRad) const;
 
   /// Names of the 18 parameters, in covariance order ("axis1.d0", ..., "encoder2.c2").
   static const std::array<std::string, kNumParameters>& parameter_names();

@@ -87,6 +87,12 @@ std::string calibration_to_json(const Calibration& cal) {
                       {"pixel_sigma_px", r.pixel_sigma_px},
                       {"circle_rms_m", r.circle_rms_m},
                       {"per_camera_rms_px", r.per_camera_rms_px}};
+  if (cal.valid_range.known) {
+    const ReadingRange& v = cal.valid_range;
+    constexpr double d = 180.0 / M_PI;
+    doc["valid_range_deg"] = {{"pan", {v.pan_min_rad * d, v.pan_max_rad * d}},
+                              {"tilt", {v.tilt_min_rad * d, v.tilt_max_rad * d}}};
+  }
   const Provenance& p = cal.provenance;
   doc["provenance"] = {{"software_version", p.software_version},
                        {"method", p.method},
@@ -164,6 +170,23 @@ Calibration read_calibration(const std::string& path) {
       if (!v.is_number()) f.fail("residuals.per_camera_rms_px", "expected an array of numbers");
       r.per_camera_rms_px.push_back(v.get<double>());
     }
+  }
+  if (f.has(f.root(), "valid_range_deg")) {  // optional in v1: older files have none
+    ReadingRange& v = cal.valid_range;
+    double* out[2][2] = {{&v.pan_min_rad, &v.pan_max_rad}, {&v.tilt_min_rad, &v.tilt_max_rad}};
+    const char* axes[2] = {"pan", "tilt"};
+    for (int k = 0; k < 2; ++k) {
+      const std::string key = std::string("valid_range_deg.") + axes[k];
+      const json& a = f.at(f.root(), key);
+      if (!a.is_array() || a.size() != 2 || !a[0].is_number() || !a[1].is_number() ||
+          !std::isfinite(a[0].get<double>()) || !std::isfinite(a[1].get<double>()) ||
+          a[0].get<double>() > a[1].get<double>()) {
+        f.fail(key, "expected [min, max] in degrees, min <= max");
+      }
+      *out[k][0] = a[0].get<double>() * M_PI / 180.0;
+      *out[k][1] = a[1].get<double>() * M_PI / 180.0;
+    }
+    v.known = true;
   }
   Provenance& p = cal.provenance;
   p.software_version = f.string(f.root(), "provenance.software_version");

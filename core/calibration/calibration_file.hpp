@@ -11,6 +11,8 @@
 //               units (per parameter), matrix (18 rows of 18)
 //   residuals: observations, rms_px, max_px, outliers, pixel_sigma_px, circle_rms_m,
 //              per_camera_rms_px
+//   valid_range_deg: pan [min, max], tilt [min, max]: the readings the data covered (optional in
+//               version 1: a file without it reads with an unknown range)
 //   provenance: software_version, method, date_utc, inputs[], notes
 // A file of another format or version is refused with FormatError naming the file and the
 // version; a missing or malformed field with FormatError naming the file and the field.

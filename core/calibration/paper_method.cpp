@@ -242,6 +242,7 @@ Calibration calibrate_paper(const OutsideInData& data, const PaperOptions& optio
     out.residuals.per_camera_rms_px.push_back(counts[c] > 0 ? std::sqrt(sq_sum[c] / counts[c])
                                                             : 0.0);
   }
+  for (const BoardView& v : data.views) out.valid_range.add(v.pan_reading_rad, v.tilt_reading_rad);
   out.provenance.method = "paper";
   out.provenance.date_utc = utc_now_iso8601();
   out.provenance.software_version = software_version();

@@ -53,8 +53,10 @@ AxisMethod axis_method_from_name(const std::string& name) {
   if (name == "paper") return AxisMethod::kPaper;
   if (name == "bundle" || name == "bundle_outside") return AxisMethod::kBundleOutside;
   if (name == "bundle_inside") return AxisMethod::kBundleInside;
-  throw InvalidArgument("unknown axis-calibration method '" + name +
-                        "' (expected paper, bundle, bundle_outside or bundle_inside)");
+  if (name == "bundle_joint") return AxisMethod::kBundleJoint;
+  throw InvalidArgument(
+      "unknown axis-calibration method '" + name +
+      "' (expected paper, bundle, bundle_outside, bundle_inside or bundle_joint)");
 }
 
 const char* axis_method_name(AxisMethod m) {
@@ -65,6 +67,8 @@ const char* axis_method_name(AxisMethod m) {
       return "bundle_outside";
     case AxisMethod::kBundleInside:
       return "bundle_inside";
+    case AxisMethod::kBundleJoint:
+      return "bundle_joint";
   }
   return "paper";
 }
@@ -234,6 +238,10 @@ InsideOutData inside_out_from_sequence(const std::string& dir, SequenceCalibrati
 Calibration calibrate_from_sequence(const std::string& dir, AxisMethod method,
                                     const SequenceCalibrationOptions& options,
                                     SequenceCalibrationReport* report) {
+  if (method == AxisMethod::kBundleJoint) {
+    throw InvalidArgument(
+        "bundle_joint needs two sequences: an outside-in one, then an inside-out one");
+  }
   SequenceCalibrationReport local;
   SequenceCalibrationReport& r = report ? *report : local;
   Calibration cal;
@@ -248,6 +256,38 @@ Calibration calibrate_from_sequence(const std::string& dir, AxisMethod method,
   cal.provenance.inputs = {dir};
   cal.provenance.notes = std::to_string(r.frames_used) + " frames used, " +
                          std::to_string(r.skipped.size()) + " skipped";
+  return cal;
+}
+
+Calibration calibrate_from_sequences(const std::vector<std::string>& dirs, AxisMethod method,
+                                     const SequenceCalibrationOptions& options,
+                                     SequenceCalibrationReport* report) {
+  if (method != AxisMethod::kBundleJoint) {
+    if (dirs.size() != 1) {
+      throw InvalidArgument(std::string("method ") + axis_method_name(method) +
+                            " takes one sequence, got " + std::to_string(dirs.size()));
+    }
+    return calibrate_from_sequence(dirs.front(), method, options, report);
+  }
+  if (dirs.size() != 2) {
+    throw InvalidArgument(
+        "bundle_joint takes two sequences (an outside-in one, then an inside-out one), got " +
+        std::to_string(dirs.size()));
+  }
+  SequenceCalibrationReport local;
+  SequenceCalibrationReport& r = report ? *report : local;
+  const OutsideInData outside =
+      outside_in_from_sequence(dirs[0], options.board, &r, options.progress);
+  const size_t outside_frames = r.frames_used, outside_skipped = r.skipped.size();
+  const InsideOutData inside = inside_out_from_sequence(dirs[1], &r, options.progress);
+  Calibration cal = calibrate_bundle_joint(outside, inside, options.bundle);
+  cal.provenance.inputs = dirs;
+  const std::string sigma_notes = cal.provenance.notes;
+  cal.provenance.notes = "outside-in: " + std::to_string(outside_frames) + " frames used, " +
+                         std::to_string(outside_skipped) +
+                         " skipped; inside-out: " + std::to_string(r.frames_used - outside_frames) +
+                         " frames used, " + std::to_string(r.skipped.size() - outside_skipped) +
+                         " skipped" + (sigma_notes.empty() ? "" : "; " + sigma_notes);
   return cal;
 }
 

@@ -19,9 +19,10 @@
 
 namespace omni {
 
-enum class AxisMethod { kPaper, kBundleOutside, kBundleInside };
+enum class AxisMethod { kPaper, kBundleOutside, kBundleInside, kBundleJoint };
 
-/// "paper", "bundle_outside" ("bundle" is accepted for it), "bundle_inside". InvalidArgument else.
+/// "paper", "bundle_outside" ("bundle" is accepted for it), "bundle_inside", "bundle_joint".
+/// InvalidArgument else.
 AxisMethod axis_method_from_name(const std::string& name);
 const char* axis_method_name(AxisMethod m);
 
@@ -49,9 +50,18 @@ InsideOutData inside_out_from_sequence(const std::string& dir,
                                        SequenceCalibrationReport* report = nullptr,
                                        const std::function<void(size_t, size_t)>& progress = {});
 
-/// Calibrates the axes from `dir` with `method`; provenance names the folder.
+/// Calibrates the axes from `dir` with `method`; provenance names the folder. kBundleJoint needs
+/// two sequences (calibrate_from_sequences): InvalidArgument.
 Calibration calibrate_from_sequence(const std::string& dir, AxisMethod method,
                                     const SequenceCalibrationOptions& options = {},
                                     SequenceCalibrationReport* report = nullptr);
+
+/// Calibrates from several sequences: one for paper/bundle_outside/bundle_inside (as
+/// calibrate_from_sequence), two for bundle_joint: an outside-in sequence, then an inside-out
+/// sequence of the same rig (InvalidArgument for another count). Provenance names every folder;
+/// the report counts the frames of all of them.
+Calibration calibrate_from_sequences(const std::vector<std::string>& dirs, AxisMethod method,
+                                     const SequenceCalibrationOptions& options = {},
+                                     SequenceCalibrationReport* report = nullptr);
 
 }  // namespace omni

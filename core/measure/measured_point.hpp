@@ -34,7 +34,7 @@ struct MeasuredPoint {
   double reprojection_rms_px = 0;
   int dots_used = 0;
   MeasureStatus status = MeasureStatus::kOk;
-  std::string message;  ///< why, when status != kOk
+  std::string message;  ///< why, when status != kOk; a warning when ok ("extrapolated: ...")
 
   bool ok() const { return status == MeasureStatus::kOk; }
   /// 1-σ along x, y, z of R [m].

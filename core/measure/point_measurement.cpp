@@ -98,6 +98,8 @@ MeasuredPoint measure_point(const Calibration& cal, double pan_reading_rad, doub
   m.pan_reading_rad = pan_reading_rad;
   m.tilt_reading_rad = tilt_reading_rad;
   m.status = MeasureStatus::kOk;
+  // Still a measurement, but the encoder model is used where no calibration data were.
+  m.message = cal.extrapolation_message(pan_reading_rad, tilt_reading_rad);
   return m;
 }
 

@@ -39,7 +39,9 @@ Eigen::Vector3d measured_point_jacobians(const TwoAxisModel& model, double pan_r
 
 /// The full measurement: p_R, Σ_p and its three parts, readings; the other fields of the record
 /// (time, frame, rms, dots) are the caller's. Throws InvalidArgument for non-finite input or a
-/// pose covariance that is not symmetric positive semi-definite (to 1e-9 relative).
+/// pose covariance that is not symmetric positive semi-definite (to 1e-9 relative). Readings
+/// outside the calibration's valid range (Calibration::in_calibrated_range, 2° margin) leave the
+/// status ok and set `message` to "extrapolated: pan X° outside the calibrated range [a°, b°]".
 MeasuredPoint measure_point(const Calibration& cal, double pan_reading_rad, double tilt_reading_rad,
                             const Rigid3d& cam_from_target, const Matrix6d& pose_covariance,
                             const Eigen::Vector3d& q_in_target,

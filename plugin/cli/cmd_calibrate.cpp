@@ -1,4 +1,5 @@
-// `omnimeter calibrate axes --sequence DIR --method paper|bundle|bundle_inside --out FILE` and
+// `omnimeter calibrate axes --sequence DIR --method paper|bundle|bundle_inside --out FILE`,
+// `omnimeter calibrate axes --sequence OUTSIDE --sequence INSIDE --method bundle_joint ...` and
 // `omnimeter calibrate intrinsics --sequence DIR --camera NAME --out FILE.xml`: thin calls into
 // core/calibration (docs/calibration.md). Progress goes to stderr when it is a terminal; a summary
 // goes to stdout.
@@ -7,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "core/calibration/calibration_file.hpp"
 #include "core/calibration/checkerboard_detect.hpp"
@@ -24,6 +27,7 @@ namespace {
 
 struct CalibrateArgs {
   std::string sequence, out, method = "bundle", rig, camera = "main";
+  std::vector<std::string> sequences;  ///< axes: one, or two for bundle_joint (outside, inside)
   double pixel_sigma_px = 0;
   double repeatability_deg = -1;
   double max_axis_sigma_mm = 50.0;
@@ -59,7 +63,7 @@ int run_axes(const CalibrateArgs& a) {
   opt.progress = progress_bar("detecting");
   omni::SequenceCalibrationReport report;
   const omni::AxisMethod method = omni::axis_method_from_name(a.method);
-  const omni::Calibration cal = omni::calibrate_from_sequence(a.sequence, method, opt, &report);
+  const omni::Calibration cal = omni::calibrate_from_sequences(a.sequences, method, opt, &report);
   omni::write_calibration(a.out, cal);
   const auto& m = cal.model;
   std::printf("calibrate axes: method %s, %zu frames used, %zu skipped, rms %.4f px -> %s\n",
@@ -81,6 +85,12 @@ int run_axes(const CalibrateArgs& a) {
       std::printf(", sigma %.4f mm", std::max(cal.sigma(4 * k + 2), cal.sigma(4 * k + 3)) * 1e3);
     }
     std::printf("\n");
+  }
+  if (cal.valid_range.known) {
+    const auto& v = cal.valid_range;
+    std::printf("  calibrated range: pan [%.2f, %.2f] deg, tilt [%.2f, %.2f] deg\n",
+                v.pan_min_rad * 180 / M_PI, v.pan_max_rad * 180 / M_PI, v.tilt_min_rad * 180 / M_PI,
+                v.tilt_max_rad * 180 / M_PI);
   }
   for (const std::string& s : report.skipped) std::fprintf(stderr, "  skipped %s\n", s.c_str());
   return 0;
@@ -131,10 +141,15 @@ omni::cli::Registrar reg{
       app.require_subcommand(1);
       CLI::App* axes =
           app.add_subcommand("axes", "Axis lines and encoder model -> calibration file");
-      axes->add_option("--sequence", args->sequence, "Calibration sequence folder")->required();
+      axes->add_option("--sequence", args->sequences,
+                       "Calibration sequence folder; bundle_joint: give it twice, the outside-in "
+                       "sequence first, then the inside-out one")
+          ->required();
       axes->add_option("--method", args->method,
-                       "paper (the seed's), bundle (= bundle_outside) or bundle_inside")
-          ->check(CLI::IsMember({"paper", "bundle", "bundle_outside", "bundle_inside"}));
+                       "paper (the seed's), bundle (= bundle_outside), bundle_inside or "
+                       "bundle_joint (outside-in and inside-out sequences in one adjustment)")
+          ->check(CLI::IsMember(
+              {"paper", "bundle", "bundle_outside", "bundle_inside", "bundle_joint"}));
       axes->add_option("--out", args->out, "Calibration file to write (JSON)")->required();
       axes->add_option("--rig", args->rig, "Rig file giving the board (default: paper-2024)");
       axes->add_option("--pixel-sigma", args->pixel_sigma_px,

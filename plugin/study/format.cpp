@@ -38,7 +38,7 @@ std::string format_study(const json& r) {
   out += fmt::format("{:<28} {:>14} {:>14} {:>10} {:>12} {:>10}\n", "calibration/pose",
                      "mean |e| mm", "max |e| mm", "points", "coverage95", "NEES");
   const json& methods = r["methods"];
-  for (const char* name : {"paper", "bundle", "bundle_inside"}) {
+  for (const char* name : {"paper", "bundle", "bundle_inside", "bundle_joint"}) {
     if (!methods.contains(name)) continue;
     const json& m = methods[name];
     out += fmt::format("{:<28} {:>14.4f} {:>14.4f} {:>10} {:>12} {:>10}\n",
@@ -76,33 +76,45 @@ std::string format_demo_table(const json& r) {
   const json& paper = s["paper"]["distances"];
   const json& outside = s["bundle"]["distances"];
   const json& inside = s["bundle_inside"]["distances"];
+  const bool has_joint = s.contains("bundle_joint");
+  const json joint = has_joint ? s["bundle_joint"]["distances"] : json::array();
   out +=
       "  seed's: PCA + Kasa calibration (aux cameras), P4P on the 4 corner dots\n"
       "  ours A: bundle calibration on the same aux-camera images, all 49 dots, bias-corrected\n"
       "  ours B: bundle calibration inside-out (main camera alone), all 49 dots, bias-corrected\n";
-  out += fmt::format("{:>3} {:>11} {:>11} {:>9} {:>11} {:>9} {:>11} {:>9}\n", "#", "true mm",
+  if (has_joint) out += "  ours C: joint bundle of both calibration runs, measured as A and B\n";
+  out += fmt::format("{:>3} {:>11} {:>11} {:>9} {:>11} {:>9} {:>11} {:>9}", "#", "true mm",
                      "seed's mm", "err", "ours A mm", "err", "ours B mm", "err");
-  const size_t n = std::min({paper.size(), outside.size(), inside.size()});
+  out += has_joint ? fmt::format(" {:>11} {:>9}\n", "ours C mm", "err") : "\n";
+  size_t n = std::min({paper.size(), outside.size(), inside.size()});
+  if (has_joint) n = std::min(n, joint.size());
   for (size_t k = 0; k < n; ++k) {
     out +=
-        fmt::format("{:>3} {:>11.3f} {:>11.3f} {:>+9.3f} {:>11.3f} {:>+9.3f} {:>11.3f} {:>+9.3f}\n",
+        fmt::format("{:>3} {:>11.3f} {:>11.3f} {:>+9.3f} {:>11.3f} {:>+9.3f} {:>11.3f} {:>+9.3f}",
                     k + 1, paper[k]["true_mm"].get<double>(), paper[k]["measured_mm"].get<double>(),
                     paper[k]["error_mm"].get<double>(), outside[k]["measured_mm"].get<double>(),
                     outside[k]["error_mm"].get<double>(), inside[k]["measured_mm"].get<double>(),
                     inside[k]["error_mm"].get<double>());
+    out += has_joint ? fmt::format(" {:>11.3f} {:>+9.3f}\n", joint[k]["measured_mm"].get<double>(),
+                                   joint[k]["error_mm"].get<double>())
+                     : "\n";
   }
   const json& m = r["methods"];
-  out += fmt::format(
-      "mean |error|: seed's {:.3f} mm, ours A {:.3f} mm, ours B {:.3f} mm (the seed reports "
-      "0.36 mm on its own rig)\n",
-      num(m["paper"], "mean_abs_err_mm"), num(m["bundle"], "mean_abs_err_mm"),
-      num(m["bundle_inside"], "mean_abs_err_mm"));
-  for (const char* name : {"bundle", "bundle_inside"}) {
+  out += fmt::format("mean |error|: seed's {:.3f} mm, ours A {:.3f} mm, ours B {:.3f} mm",
+                     num(m["paper"], "mean_abs_err_mm"), num(m["bundle"], "mean_abs_err_mm"),
+                     num(m["bundle_inside"], "mean_abs_err_mm"));
+  if (has_joint)
+    out += fmt::format(", ours C {:.3f} mm", num(m["bundle_joint"], "mean_abs_err_mm"));
+  out += " (the seed reports 0.36 mm on its own rig)\n";
+  for (const char* name : {"bundle", "bundle_inside", "bundle_joint"}) {
+    if (!m.contains(name) || (!has_joint && std::string(name) == "bundle_joint")) continue;
+    const std::string label = std::string(name) == "bundle"          ? "A"
+                              : std::string(name) == "bundle_inside" ? "B"
+                                                                     : "C";
     out += fmt::format(
         "uncertainty of ours {}: {:.0f} % of points inside their 95 % ellipsoid, mean normalised "
         "error {:.2f} (3 expected)\n",
-        std::string(name) == "bundle" ? "A" : "B", 100 * num(m[name], "coverage95"),
-        num(m[name], "nees_mean"));
+        label, 100 * num(m[name], "coverage95"), num(m[name], "nees_mean"));
   }
   return out;
 }

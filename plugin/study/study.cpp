@@ -44,6 +44,7 @@ struct SeedCalibrations {
   Calibration paper;
   Calibration bundle;                        // outside-in
   std::optional<Calibration> bundle_inside;  // from the calib-inside run (no aux cameras)
+  std::optional<Calibration> bundle_joint;   // both runs in one adjustment
 };
 
 // What a study accumulates for one (calibration, pose) pair over all seeds.
@@ -142,6 +143,8 @@ class Study {
       report("calibrate bundle inside-out", s);
       const InsideOutData d2 = inside_out_from_sequence(inside);
       c.bundle_inside = calibrate_bundle_inside_out(d2);
+      report("calibrate bundle joint", s);
+      c.bundle_joint = calibrate_bundle_joint(data, d2);
     }
     return c;
   }
@@ -155,7 +158,8 @@ class Study {
     for (const auto& [cal_name, cal_ptr] :
          {std::pair<const char*, const Calibration*>{"paper", &cal.paper},
           {"bundle", &cal.bundle},
-          {"bundle_inside", &*cal.bundle_inside}}) {
+          {"bundle_inside", &*cal.bundle_inside},
+          {"bundle_joint", &*cal.bundle_joint}}) {
       for (const PoseVariant& v : kPoseVariants) {
         report(std::string("measure ") + cal_name + "/" + v.name, s);
         MeasureSequenceOptions mo;
@@ -275,7 +279,8 @@ class Study {
     const bool v7 = opt_.experiment == "V7";
     return {{"paper", method_json(scores_[paper_cal + "/" + paper_pose], false, v7)},
             {"bundle", method_json(scores_[ours_cal + "/" + ours_pose], true, v7)},
-            {"bundle_inside", method_json(scores_["bundle_inside/" + ours_pose], true, v7)}};
+            {"bundle_inside", method_json(scores_["bundle_inside/" + ours_pose], true, v7)},
+            {"bundle_joint", method_json(scores_["bundle_joint/" + ours_pose], true, v7)}};
   }
 
   json ablation() {
@@ -341,6 +346,7 @@ class Study {
     one("paper", cal.paper, false);
     one("bundle_outside", cal.bundle, true);
     if (cal.bundle_inside) one("bundle_inside", *cal.bundle_inside, true);
+    if (cal.bundle_joint) one("bundle_joint", *cal.bundle_joint, true);
     return j;
   }
 

@@ -10,8 +10,9 @@
 // Methods compared: "paper" = the seed's calibration (PCA + Kåsa) and measurement (P4P on the four
 // corner dots, centroids as centres); "bundle" = bundle calibration (outside-in) and all dots with
 // the perspective-bias correction; "bundle_inside" = the bundle from the inside-out run (the main
-// camera alone sees static targets), measured like "bundle". The ablation crosses calibration ×
-// pose method.
+// camera alone sees static targets), measured like "bundle"; "bundle_joint" = one bundle of both
+// runs (calibrate_bundle_joint), measured like "bundle". The ablation crosses calibration × pose
+// method.
 #pragma once
 
 #include <cstdint>

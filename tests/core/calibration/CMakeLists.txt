@@ -14,3 +14,5 @@ omni_add_test(calibration_intrinsics_test SOURCES intrinsics_test.cpp LINK omni_
 omni_add_test(calibration_sequence_test SOURCES sequence_calibration_test.cpp
   LINK omni_calib_testkit omni::sim)
 omni_add_test(calibration_metrics_test SOURCES calibration_metrics_test.cpp LINK omni::calibration)
+omni_add_test(calibration_valid_range_test SOURCES valid_range_test.cpp
+  LINK omni_calib_testkit omni::measure)

@@ -25,6 +25,8 @@ omni::Calibration sample() {
   cal.residuals.per_camera_rms_px = {0.05, 0.052};
   cal.provenance = {
       "0.1.0", "bundle_outside", "2026-12-13T07:00:00Z", {"seq/cal1", "seq/cal2"}, "test"};
+  cal.valid_range.add(-0.8, -0.35);
+  cal.valid_range.add(0.75, 0.3);
   return cal;
 }
 }  // namespace
@@ -44,6 +46,11 @@ TEST_CASE("the calibration file round-trips") {
   CHECK(back.residuals.per_camera_rms_px == cal.residuals.per_camera_rms_px);
   CHECK(back.provenance.inputs == cal.provenance.inputs);
   CHECK(back.provenance.method == "bundle_outside");
+  REQUIRE(back.valid_range.known);
+  CHECK(back.valid_range.pan_min_rad == Approx(-0.8).margin(1e-15));
+  CHECK(back.valid_range.pan_max_rad == Approx(0.75).margin(1e-15));
+  CHECK(back.valid_range.tilt_min_rad == Approx(-0.35).margin(1e-15));
+  CHECK(back.valid_range.tilt_max_rad == Approx(0.3).margin(1e-15));
   // identical model => identical kinematics
   CHECK((back.model.ref_from_cam_readings(1.0, -0.3).matrix() -
          cal.model.ref_from_cam_readings(1.0, -0.3).matrix())
@@ -97,8 +104,35 @@ TEST_CASE("the calibration file refuses other versions and malformed fields, nam
     omni::io::write_file_atomic(path, doc.dump());
     CHECK_THROWS_AS(omni::read_calibration(path), omni::FormatError);
   }
+  SECTION("a malformed calibrated range") {
+    doc["valid_range_deg"]["tilt"] = {20.0, -20.0};
+    omni::io::write_file_atomic(path, doc.dump());
+    try {
+      omni::read_calibration(path);
+      FAIL("expected FormatError");
+    } catch (const omni::FormatError& e) {
+      CHECK(e.field() == "valid_range_deg.tilt");
+    }
+  }
   SECTION("a missing file") {
     CHECK_THROWS_AS(omni::read_calibration("no_such_calibration.json"), omni::FormatError);
   }
+  std::remove(path.c_str());
+}
+
+TEST_CASE("a calibration file without valid_range_deg (written before it existed) still reads") {
+  const std::string path = "calibration_file_test_old.json";
+  auto doc = nlohmann::json::parse(omni::calibration_to_json(sample()));
+  REQUIRE(doc.contains("valid_range_deg"));
+  CHECK(doc["valid_range_deg"]["pan"][0].get<double>() == Approx(-0.8 * 180 / M_PI));
+  doc.erase("valid_range_deg");
+  omni::io::write_file_atomic(path, doc.dump());
+  const omni::Calibration back = omni::read_calibration(path);
+  CHECK_FALSE(back.valid_range.known);
+  // unknown range: nothing can be called extrapolated
+  CHECK(back.in_calibrated_range(3.0, 1.0));
+  CHECK(back.extrapolation_message(3.0, 1.0).empty());
+  // and a calibration without a known range writes no key
+  CHECK_FALSE(nlohmann::json::parse(omni::calibration_to_json(back)).contains("valid_range_deg"));
   std::remove(path.c_str());
 }

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "core/calibration/sequence_calibration.hpp"
 #include "core/common/error.hpp"
@@ -14,7 +15,11 @@
 namespace {
 constexpr double kDeg = M_PI / 180.0;
 
+// Rendered once per run of this test program (the cases share the two calibration sequences).
 std::string render(const std::string& experiment, double step_deg) {
+  static std::map<std::string, std::string> done;
+  const auto it = done.find(experiment);
+  if (it != done.end()) return it->second;
   const std::string d =
       (std::filesystem::temp_directory_path() / ("omni_calib_test_" + experiment)).string();
   std::filesystem::remove_all(d);
@@ -24,6 +29,7 @@ std::string render(const std::string& experiment, double step_deg) {
   opt.plan.step_deg = step_deg;
   opt.out_dir = d;
   omni::sim::run_experiment(omni::sim::load_default_rig(), opt);
+  done[experiment] = d;
   return d;
 }
 
@@ -77,4 +83,52 @@ TEST_CASE("outside-in on rendered boards: bundle recovers the encoder model the 
   // Not checked: bundle vs paper on the axes themselves. Both inherit the single link view's
   // weak rotation about the link target (σ ≈ 0.25°, ≈ 9 mm at the axes), which dominates the
   // axis figures of either method on one seed (docs/calibration.md "Outside-in: the link").
+}
+
+TEST_CASE("joint bundle of both rendered runs: the inside-out axes and the outside-in encoders") {
+  const omni::sim::Rig rig = omni::sim::load_default_rig();
+  const std::string inside_dir = render("calib-inside", 1.0);
+  const std::string outside_dir = render("calib-outside", 10.0);
+  omni::SequenceCalibrationOptions opt;
+  opt.board = rig.board;
+  const omni::Calibration joint = omni::calibrate_from_sequences(
+      {outside_dir, inside_dir}, omni::AxisMethod::kBundleJoint, opt);
+  CHECK(joint.provenance.method == "bundle_joint");
+  CHECK(joint.provenance.inputs == std::vector<std::string>{outside_dir, inside_dir});
+  const omni::Calibration inside =
+      omni::calibrate_from_sequence(inside_dir, omni::AxisMethod::kBundleInside, opt);
+  // Every parameter estimated, and each within 4σ of the truth (axes and encoders alike).
+  Eigen::Matrix<double, 18, 1> e;
+  e.head<8>() = axis_errors(joint.model, rig.stage);
+  const auto t1 = omni::EncoderLinear::from_model(rig.stage.encoder1);
+  const auto t2 = omni::EncoderLinear::from_model(rig.stage.encoder2);
+  const auto c1 = omni::EncoderLinear::from_model(joint.model.encoder1);
+  const auto c2 = omni::EncoderLinear::from_model(joint.model.encoder2);
+  for (int i = 0; i < 5; ++i) {
+    e[8 + i] = t1.p[i] - c1.p[i];
+    e[13 + i] = t2.p[i] - c2.p[i];
+  }
+  for (int i = 0; i < 18; ++i) {
+    INFO(omni::Calibration::parameter_names()[i] << ": error " << e[i] << ", sigma "
+                                                 << joint.sigma(i));
+    CHECK(joint.estimated[i]);
+    CHECK(std::abs(e[i]) < 4 * joint.sigma(i));
+  }
+  // The axes as well located as inside-out alone (sub-0.5 mm σ, no link weakness) ...
+  for (int i : {2, 3, 6, 7}) CHECK(joint.sigma(i) < 5e-4);
+  // ... and the encoders over the full turn far better than inside-out's (±45° of pan).
+  const double enc_joint =
+      omni::testkit::encoder_curve_error(rig.stage.encoder1, joint.model.encoder1, -M_PI, M_PI);
+  const double enc_inside =
+      omni::testkit::encoder_curve_error(rig.stage.encoder1, inside.model.encoder1, -M_PI, M_PI);
+  INFO("encoder-1 curve error: joint " << enc_joint / kDeg << " deg, inside-out "
+                                       << enc_inside / kDeg);
+  CHECK(enc_joint < enc_inside / 10);
+  CHECK(enc_joint < 0.002 * kDeg);
+  // The range covers both runs: a full turn of pan from the sweeps.
+  REQUIRE(joint.valid_range.known);
+  CHECK(joint.in_calibrated_range(-170 * kDeg, 0.0));
+  CHECK(joint.valid_range.pan_min_rad < -40 * kDeg);
+  REQUIRE(inside.valid_range.known);
+  CHECK_FALSE(inside.in_calibrated_range(170 * kDeg, 0.0));
 }
