@@ -34,6 +34,11 @@ class BusyError : public omni::Error {
 // Failures without a session (omnimeter_open, NULL session): per thread.
 thread_local std::string t_last_error;
 
+// True while this thread runs a host's tracking callback. A call back into the library from
+// there would wait for the session's lock, which track_stop holds while it waits for that very
+// callback to return: it answers OMNIMETER_E_BUSY instead of deadlocking.
+thread_local bool t_in_tracking_callback = false;
+
 omnimeter_status status_of(const std::exception& e) {
   // Order matters: the most derived classes first.
   if (dynamic_cast<const BusyError*>(&e)) return OMNIMETER_E_BUSY;
@@ -81,6 +86,14 @@ template <typename F>
 omnimeter_status call(omnimeter_session* s, const char* name, bool busy_when_tracking,
                       F&& body) noexcept {
   if (!s) return null_session(name);
+  if (t_in_tracking_callback) {
+    try {
+      t_last_error = std::string(name) + ": called from inside the tracking callback";
+    } catch (...) {
+      // The status still says what happened.
+    }
+    return OMNIMETER_E_BUSY;
+  }
   std::lock_guard<std::mutex> lock(s->mutex);
   return guarded(s->last_error, [&] {
     if (busy_when_tracking && s->tracking) {
@@ -183,7 +196,9 @@ OMNIMETER_API omnimeter_status omnimeter_track_start(
       omnimeter_point c;
       c.struct_size = sizeof c;
       fill(p, &c);
+      t_in_tracking_callback = true;
       on_point(&c, user);
+      t_in_tracking_callback = false;
     });
     s->tracking = true;
   });
@@ -202,7 +217,7 @@ OMNIMETER_API const char* omnimeter_last_error(const omnimeter_session* s) {
 }
 
 OMNIMETER_API void omnimeter_close(omnimeter_session* s) {
-  if (!s) return;
+  if (!s || t_in_tracking_callback) return;  // a session cannot be closed from its own callback
   try {
     {
       std::lock_guard<std::mutex> lock(s->mutex);

@@ -306,8 +306,9 @@ static void test_sim_rig(const char* share) {
  * stream out on the library's thread; each is judged against the truth with its own covariance.
  * The accumulator is written by the tracking thread only and read after track_stop joined it. */
 struct rig_track {
-  int points, inside, bad_struct;
+  int points, inside, bad_struct, reentrant_not_busy;
   double sum_d2, max_err_mm, first_pan_deg, last_pan_deg;
+  omnimeter_session* session;
 };
 
 static void on_rig_point(const omnimeter_point* p, void* user) {
@@ -326,6 +327,13 @@ static void on_rig_point(const omnimeter_point* p, void* user) {
   t->last_pan_deg = p->pan_deg;
   t->sum_d2 += d2;
   t->inside += d2 < 16.27;
+  /* A host calling back into the library from its callback gets BUSY, not a deadlock (track_stop
+   * holds the session while it waits for this callback to return). */
+  if (t->points % 10 == 0) {
+    omnimeter_status_info info;
+    info.struct_size = sizeof info;
+    if (api.get_status(t->session, &info) != OMNIMETER_E_BUSY) ++t->reentrant_not_busy;
+  }
   ++t->points;
 }
 
@@ -333,11 +341,12 @@ static void test_sim_rig_tracking(const char* share) {
   omnimeter_session* s = NULL;
   omnimeter_point p;
   omnimeter_status_info info;
-  struct rig_track t = {0, 0, 0, 0.0, 0.0, 0.0, 0.0};
+  struct rig_track t = {0, 0, 0, 0, 0.0, 0.0, 0.0, 0.0, NULL};
   struct timespec pause = {3, 0};
   omnimeter_status st = api.open(data_path(share, "sessions/sim-paper-2024.json"), &s);
   expect_status(st, OMNIMETER_OK, NULL, "open sim-paper-2024.json for tracking");
   if (!s) return;
+  t.session = s;
   st = api.track_start(s, on_rig_point, &t);
   expect_status(st, OMNIMETER_OK, s, "rig track_start");
   p.struct_size = sizeof p;
@@ -355,6 +364,8 @@ static void test_sim_rig_tracking(const char* share) {
       t.points, t.max_err_mm, t.points ? t.sum_d2 / t.points : 0.0, t.first_pan_deg,
       t.last_pan_deg);
   CHECK(t.bad_struct == 0, "%d callbacks with a bad point struct", t.bad_struct);
+  CHECK(t.reentrant_not_busy == 0, "%d calls from the callback did not answer BUSY",
+        t.reentrant_not_busy);
   CHECK(t.points >= 10, "only %d tracked points in 3 s", t.points);
   CHECK(t.inside >= t.points - 1, "%d of %d points outside their 99.9 %% ellipsoid",
         t.points - t.inside, t.points);

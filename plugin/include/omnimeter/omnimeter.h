@@ -100,6 +100,8 @@ OMNIMETER_API omnimeter_status omnimeter_measure_at(omnimeter_session* s,
                                                     omnimeter_point* out);
 /** Starts tracking: on_point runs on the library's tracking thread for each point (the pointer is
  * valid during the call only). While tracking, other measuring calls answer OMNIMETER_E_BUSY.
+ * on_point should return quickly and not call the library: calls on any session from inside it
+ * answer OMNIMETER_E_BUSY (message in omnimeter_last_error(NULL)).
  * May answer OMNIMETER_E_NOT_AVAILABLE where the instrument cannot track yet. */
 OMNIMETER_API omnimeter_status omnimeter_track_start(
     omnimeter_session* s, void (*on_point)(const omnimeter_point*, void* user), void* user);
