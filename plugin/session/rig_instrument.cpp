@@ -227,8 +227,11 @@ class RigInstrument final : public Instrument {
   void track_start(PointCallback on_point) override {
     if (tracker_) throw InvalidArgument("track_start: already tracking");
     if (p_.world) p_.world->restart();
+    tracking::LiveTrackerOptions options = p_.tracking;
+    options.width_px = p_.width_px;
+    options.height_px = p_.height_px;
     auto tracker = std::make_unique<tracking::LiveTracker>(*p_.stage, *p_.camera, p_.intrinsics,
-                                                           p_.calibration, p_.target, p_.tracking);
+                                                           p_.calibration, p_.target, options);
     tracker->start(std::move(on_point));
     tracker_ = std::move(tracker);
     aim_point_.reset();

@@ -123,6 +123,14 @@ std::optional<LiveFrame> LiveTracker::step() {
   try {
     std::optional<drivers::CameraFrame> frame = camera_.grab(drivers::deadline_in(timeout));
     if (!frame) return std::nullopt;
+    if (options_.width_px != 0 && (frame->image.getWidth() != options_.width_px ||
+                                   frame->image.getHeight() != options_.height_px)) {
+      throw FormatError(camera_.describe(), "frame size",
+                        std::to_string(frame->image.getWidth()) + "x" +
+                            std::to_string(frame->image.getHeight()) +
+                            " px, but the camera model is " + std::to_string(options_.width_px) +
+                            "x" + std::to_string(options_.height_px));
+    }
     if (frame->angles) add_reading(*frame->angles);
     const drivers::AngleReading now_reading = stage_.angles(drivers::deadline_in(timeout));
     add_reading(now_reading);

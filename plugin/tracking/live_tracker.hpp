@@ -49,6 +49,9 @@ struct LiveTrackerOptions {
   double time_sigma_s = 0.5e-3;   ///< timing uncertainty of image ↔ readings [s] (tracked_point)
   double frame_rate_hz = 0;       ///< > 0: pace the grabs (a simulated camera); 0: as they come
   double device_timeout_s = 2.0;  ///< deadline of each grab, query and command [s]
+  /// The image size the intrinsics hold for; a frame of another size ends the run with a
+  /// FormatError (0: not checked).
+  unsigned width_px = 0, height_px = 0;
   void Check() const;
 };
 

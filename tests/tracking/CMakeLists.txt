@@ -12,6 +12,11 @@ if(TARGET omni_tracking)
     LINK omni::tracking
     LABELS slow)
 endif()
+if(TARGET omni_tracking AND TARGET omni_drivers_sim)
+  omni_add_test(tracking_live_test
+    SOURCES live_tracker_test.cpp
+    LINK omni::tracking omni::drivers_sim)
+endif()
 if(TARGET omni_tracking AND TARGET omni_drivers AND TARGET omni_emulators)
   omni_add_test(tracking_ptu_test
     SOURCES ptu_emulator_loop_test.cpp
