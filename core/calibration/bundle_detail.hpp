@@ -46,7 +46,7 @@ Rigid3<T> ref_from_cam_blocks(const T* a1, const T* a2, const T* s1, const T* h1
   return TwoAxisModel::ref_from_cam<T>(a1, a1 + 3, a2, a2 + 3, pan, tilt);
 }
 
-/// Per-point robust weights and the pixel σ, shared by the functors (updated between solves).
+/// The pixel σ of one data set, shared by its point sets (updated between solves).
 struct Weighting {
   double inv_sigma = 10.0;  ///< 1 / σ_px
 };
