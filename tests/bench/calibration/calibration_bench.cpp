@@ -19,19 +19,16 @@
 #include <filesystem>
 
 #include "core/calibration/bundle.hpp"
-#include "core/io/atomic_file.hpp"
 #include "core/io/sequence.hpp"
 #include "core/measure/sequence_measurement.hpp"
 #include "core/sim/experiments.hpp"
 #include "core/sim/rig.hpp"
 #include "core/vision/image_file.hpp"
+#include "tests/bench/bench_main.hpp"
 #include "tests/core/calibration/testkit/synthetic_rig.hpp"
 
 int main(int argc, char** argv) {
-  std::string out_path;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], "--out") == 0) out_path = argv[i + 1];
-  }
+  const omni::bench::Args args = omni::bench::parse_args("bench_calibration", argc, argv);
   try {
     const omni::testkit::SyntheticRig rig = omni::testkit::make_rig(true);
     std::mt19937 rng(42);
@@ -104,9 +101,7 @@ int main(int argc, char** argv) {
       j["decode_frames_per_s"] = decoded / decode_s;
       std::filesystem::remove_all(dir);
     }
-    const std::string text = j.dump(2) + "\n";
-    std::cout << text;
-    if (!out_path.empty()) omni::io::write_file_atomic(out_path, text);
+    return omni::bench::emit("bench_calibration", j, args.out_path);
   } catch (const std::exception& e) {
     std::cerr << "bench_calibration: " << e.what() << "\n";
     return 1;

@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "core/io/atomic_file.hpp"
 #include "drivers/devices/pelco_stage.hpp"
 #include "drivers/devices/ptu_stage.hpp"
 #include "drivers/emulators/emulator_server.hpp"
@@ -16,6 +15,7 @@
 #include "drivers/emulators/ptu_emulator.hpp"
 #include "drivers/transport/serial_transport.hpp"
 #include "drivers/transport/tcp_transport.hpp"
+#include "tests/bench/bench_main.hpp"
 
 using namespace omni::drivers;
 using namespace std::chrono_literals;
@@ -46,13 +46,9 @@ std::vector<double> time_each(int n, F f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out_path;
-  int queries = 400;
-  int moves = 40;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--out") && i + 1 < argc) out_path = argv[++i];
-    if (!std::strcmp(argv[i], "--quick")) queries = 50, moves = 10;
-  }
+  const omni::bench::Args args = omni::bench::parse_args("bench_drivers", argc, argv);
+  const int queries = args.quick ? 50 : 400;
+  const int moves = args.quick ? 10 : 40;
   try {
     nlohmann::json result;
     {
@@ -99,10 +95,7 @@ int main(int argc, char** argv) {
     result["queries"] = queries;
     result["moves"] = moves;
     result["note"] = "pty/loopback to the in-process emulator; baud rates do not limit a pty";
-    const std::string text = result.dump(2) + "\n";
-    std::cout << text;
-    if (!out_path.empty()) omni::io::write_file_atomic(out_path, text);
-    return 0;
+    return omni::bench::emit("bench_drivers", result, args.out_path);
   } catch (const std::exception& e) {
     std::cerr << "bench_drivers: " << e.what() << "\n";
     return 1;

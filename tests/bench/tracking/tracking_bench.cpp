@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "core/calibration/calibration_file.hpp"
-#include "core/io/atomic_file.hpp"
 #include "core/sim/rig.hpp"
 #include "plugin/tracking/rendered_simulation.hpp"
+#include "tests/bench/bench_main.hpp"
 
 using namespace omni;
 using namespace omni::tracking;
@@ -65,18 +65,9 @@ RunCost run(const std::string& trajectory_path, const sim::Rig& rig, PointSimula
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out_path;
-  int frames = 150;
-  unsigned seed = 1;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
-      out_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
-      frames = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
-      seed = static_cast<unsigned>(std::strtoul(argv[++i], nullptr, 10));
-  }
-  frames = std::max(frames, 1);
+  const bench::Args args = bench::parse_args("bench_tracking", argc, argv);
+  const int frames = static_cast<int>(args.frames.value_or(150));
+  const unsigned seed = static_cast<unsigned>(args.seed.value_or(1));
   const char* share_env = std::getenv("OMNI_SHARE_DIR");
   const std::string share = share_env ? share_env : "share";
   try {
@@ -117,9 +108,7 @@ int main(int argc, char** argv) {
     j["timing"] =
         "thread CPU time of vision + control (tracked_point included) per frame, one core; "
         "rendering and stage simulation excluded; hz = frames / total";
-    const std::string text = j.dump(2);
-    std::printf("%s\n", text.c_str());
-    if (!out_path.empty()) io::write_file_atomic(out_path, text + "\n");
+    return bench::emit("bench_tracking", j, args.out_path);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_tracking: %s\n", e.what());
     return 1;

@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
-#include "core/io/atomic_file.hpp"
 #include "core/sim/render.hpp"
 #include "core/vision/circle_bias.hpp"
 #include "core/vision/dot_detector.hpp"
 #include "core/vision/dot_tracker.hpp"
+#include "tests/bench/bench_main.hpp"
 
 using namespace omni;
 using namespace omni::vision;
@@ -79,18 +79,9 @@ Rigid3d random_view(const DotTarget& t, std::mt19937_64& rng, double z_m) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out_path;
-  int frames = 30;
-  uint64_t seed = 2024;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
-      out_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
-      frames = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
-      seed = std::strtoull(argv[++i], nullptr, 10);
-  }
-  frames = std::max(frames, 1);
+  const bench::Args args = bench::parse_args("bench_vision", argc, argv);
+  const int frames = static_cast<int>(args.frames.value_or(30));
+  const uint64_t seed = args.seed.value_or(2024);
   const auto cam = paper_camera();
   const unsigned W = 2592, H = 1944;
   const DotTarget target;
@@ -217,15 +208,5 @@ int main(int argc, char** argv) {
   j["formation"] = {{"blur_sigma_px", formation.blur_sigma_px},
                     {"noise_sigma_grey", formation.noise_sigma_grey},
                     {"gradient", formation.gradient}};
-  const std::string text = j.dump(2);
-  std::printf("%s\n", text.c_str());
-  if (!out_path.empty()) {
-    try {
-      io::write_file_atomic(out_path, text + "\n");
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "cannot write %s: %s\n", out_path.c_str(), e.what());
-      return 1;
-    }
-  }
-  return 0;
+  return bench::emit("bench_vision", j, args.out_path);
 }
