@@ -54,8 +54,9 @@ std::string format_study(const json& r) {
                          num(m, "max_abs_err_mm"), m.value("points", 0));
     }
   }
-  if (exp == "V7" && methods.contains("bundle")) {
-    for (const char* name : {"paper", "bundle"}) {
+  if (exp == "V7") {
+    for (const char* name : {"paper", "bundle", "bundle_inside", "bundle_joint"}) {
+      if (!methods.contains(name) || !methods[name].contains("A_mm")) continue;
       const json& m = methods[name];
       out += fmt::format("{}: max |dl| {:.4f} mm, |dl| <= {:.4f} mm + L/{}\n", name,
                          num(m, "max_abs_dl_mm"), num(m, "A_mm"),
