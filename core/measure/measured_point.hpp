@@ -35,6 +35,9 @@ struct MeasuredPoint {
   int dots_used = 0;
   MeasureStatus status = MeasureStatus::kOk;
   std::string message;  ///< why, when status != kOk; a warning when ok ("extrapolated: ...")
+  /// The readings lie outside the range the calibration was made from (message says which);
+  /// the point is measured, but with a model fitted elsewhere (docs/calibration.md).
+  bool extrapolated = false;
 
   bool ok() const { return status == MeasureStatus::kOk; }
   /// 1-σ along x, y, z of R [m].

@@ -100,6 +100,7 @@ MeasuredPoint measure_point(const Calibration& cal, double pan_reading_rad, doub
   m.status = MeasureStatus::kOk;
   // Still a measurement, but the encoder model is used where no calibration data were.
   m.message = cal.extrapolation_message(pan_reading_rad, tilt_reading_rad);
+  m.extrapolated = !m.message.empty();
   return m;
 }
 

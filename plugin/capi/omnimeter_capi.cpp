@@ -4,7 +4,9 @@
 // codes in one place and stores the message; nothing propagates across the C boundary. A
 // session's calls are serialised by its own mutex (in addition to omni::Session's), which also
 // protects last_error. Units: mm and degrees here, metres and radians inside.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <exception>
 #include <mutex>
@@ -103,12 +105,16 @@ omnimeter_status call(omnimeter_session* s, const char* name, bool busy_when_tra
   });
 }
 
+// The first release's omnimeter_point ended before `flags`: hosts built against it pass that size
+// and get every field they know; fields added since are simply not written for them.
+constexpr std::size_t kPointFirstSize = offsetof(omnimeter_point, flags);
+
 void check_point_struct(const omnimeter_point* out, const char* name) {
   if (!out) throw omni::InvalidArgument(std::string(name) + ": the output point is NULL");
-  if (out->struct_size < sizeof(omnimeter_point)) {
+  if (out->struct_size < kPointFirstSize) {
     throw omni::InvalidArgument(std::string(name) + ": struct_size is " +
                                 std::to_string(out->struct_size) + ", expected at least " +
-                                std::to_string(sizeof(omnimeter_point)) +
+                                std::to_string(kPointFirstSize) +
                                 " (set it to sizeof(omnimeter_point))");
   }
 }
@@ -127,21 +133,25 @@ void copy_name(char (&dst)[32], const std::string& src) {
   std::strncpy(dst, src.c_str(), sizeof dst - 1);
 }
 
+// Fills the caller's point (checked by check_point_struct) up to its struct_size.
 void fill(const omni::FramedPoint& p, omnimeter_point* out) {
-  const uint32_t size = out->struct_size;
-  std::memset(out, 0, sizeof(omnimeter_point));
-  out->struct_size = size;
-  for (int i = 0; i < 3; ++i) out->xyz_mm[i] = p.p_in_frame[i] * 1e3;
+  omnimeter_point full;
+  std::memset(&full, 0, sizeof full);
+  for (int i = 0; i < 3; ++i) full.xyz_mm[i] = p.p_in_frame[i] * 1e3;
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out->cov_mm2[3 * r + c] = p.covariance_in_frame_m2(r, c) * 1e6;
+    for (int c = 0; c < 3; ++c) full.cov_mm2[3 * r + c] = p.covariance_in_frame_m2(r, c) * 1e6;
   }
-  out->pan_deg = p.in_ref.pan_reading_rad * kRadToDeg;
-  out->tilt_deg = p.in_ref.tilt_reading_rad * kRadToDeg;
-  out->timestamp_s = p.in_ref.time_s;
-  out->reprojection_rms_px = p.in_ref.reprojection_rms_px;
-  out->dots_used = p.in_ref.dots_used;
-  out->frame_id = p.in_ref.frame_id;
-  copy_name(out->frame_name, p.frame_name);
+  full.pan_deg = p.in_ref.pan_reading_rad * kRadToDeg;
+  full.tilt_deg = p.in_ref.tilt_reading_rad * kRadToDeg;
+  full.timestamp_s = p.in_ref.time_s;
+  full.reprojection_rms_px = p.in_ref.reprojection_rms_px;
+  full.dots_used = p.in_ref.dots_used;
+  full.frame_id = p.in_ref.frame_id;
+  copy_name(full.frame_name, p.frame_name);
+  full.flags = p.in_ref.extrapolated ? OMNIMETER_POINT_EXTRAPOLATED : 0u;
+  const uint32_t size = out->struct_size;
+  full.struct_size = size;
+  std::memcpy(out, &full, std::min<std::size_t>(size, sizeof full));
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -130,6 +131,22 @@ static void test_measure(const char* dir) {
         "covariance in mm^2: %g", p.cov_mm2[0]);
   CHECK(p.timestamp_s > 1.6e9, "timestamp %f is not Unix time", p.timestamp_s);
   CHECK(p.dots_used > 0, "dots_used %d", p.dots_used);
+  CHECK(p.flags == 0, "flags %u on an ordinary point", p.flags);
+  {
+    /* A host built against the first release passes the smaller struct: it gets every field it
+     * knows, and nothing is written past its struct_size. */
+    omnimeter_point two[2]; /* aligned storage, with room past the first struct */
+    unsigned char* buffer = (unsigned char*)two;
+    omnimeter_point* old = &two[0];
+    size_t k, first = offsetof(omnimeter_point, flags), beyond = 0;
+    memset(two, 0xAB, sizeof two);
+    old->struct_size = (uint32_t)first;
+    st = api.measure_point(s, old);
+    expect_status(st, OMNIMETER_OK, s, "measure_point with the first release's struct_size");
+    for (k = first; k < sizeof two; ++k) beyond += buffer[k] != 0xAB;
+    CHECK(beyond == 0, "%u bytes written past struct_size", (unsigned)beyond);
+    CHECK(old->dots_used > 0 && strcmp(old->frame_name, "ref") == 0, "fields of the old struct");
+  }
 
   /* Aim at the truth: the angles point there; measure_at there. */
   st = api.aim(s, TRUTH_MM);

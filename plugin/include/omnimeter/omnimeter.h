@@ -56,7 +56,8 @@ typedef enum {
 } omnimeter_status;
 
 /** A measured point. The caller sets struct_size = sizeof(omnimeter_point) before a call; the
- * library fills at most that many bytes, so the struct may grow at its end in later versions. */
+ * library fills at most that many bytes, so the struct may grow at its end in later versions (a
+ * struct_size below offsetof(omnimeter_point, flags), the first release's size, is refused). */
 typedef struct {
   uint32_t struct_size;     /* set by the caller to sizeof(omnimeter_point); lets the struct grow */
   double xyz_mm[3];         /* in the session's output frame */
@@ -67,7 +68,15 @@ typedef struct {
   int32_t dots_used;
   int64_t frame_id;
   char frame_name[32]; /* "ref" or the name of a user frame */
+  /* --- added after the first release; a host built without it passes a smaller struct_size
+   * (at least offsetof(omnimeter_point, flags)) and gets everything above. */
+  uint32_t flags; /* OMNIMETER_POINT_* bits */
 } omnimeter_point;
+
+/** omnimeter_point.flags: the encoder readings lay outside the range the calibration was made
+ * from, so the stage model was extrapolated (the point is measured; its covariance may not know
+ * how wrong the model is there). */
+#define OMNIMETER_POINT_EXTRAPOLATED 0x1u
 
 /** Session status (an added call). struct_size as for omnimeter_point. */
 typedef struct {

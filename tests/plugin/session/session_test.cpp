@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/calibration/calibration_file.hpp"
 #include "core/io/atomic_file.hpp"
 #include "plugin/session/fake_instrument.hpp"
 #include "plugin/session/rig_instrument.hpp"
@@ -201,4 +202,44 @@ TEST_CASE("rig session: a rig without its parts answers what is missing") {
   } catch (const omni::FormatError& e) {
     CHECK_THAT(e.what(), Catch::Contains("rig"));
   }
+}
+
+TEST_CASE("rig session: a point outside the calibration's range of readings is flagged") {
+  const char* share = std::getenv("OMNI_SHARE_DIR");
+  REQUIRE(share != nullptr);
+  const std::string dir = std::string(share) + "/sessions/";
+  const std::filesystem::path tmp = std::filesystem::temp_directory_path();
+  // The session's calibration, claimed to come from pan readings within ±10° only.
+  omni::Calibration cal = omni::read_calibration(dir + "paper-2024-calibration.json");
+  cal.valid_range.known = true;
+  cal.valid_range.pan_min_rad = -10.0 * M_PI / 180;
+  cal.valid_range.pan_max_rad = 10.0 * M_PI / 180;
+  cal.valid_range.tilt_min_rad = -10.0 * M_PI / 180;
+  cal.valid_range.tilt_max_rad = 10.0 * M_PI / 180;
+  const std::string cal_path = (tmp / "omnimeter-narrow-calibration.json").string();
+  omni::write_calibration(cal_path, cal);
+  nlohmann::json j = nlohmann::json::parse(omni::io::read_file(dir + "sim-paper-2024.json"));
+  for (const char* key : {"rig", "target"}) {
+    j[key] = (std::filesystem::path(dir) / j[key].get<std::string>()).lexically_normal().string();
+  }
+  j["calibration"] = cal_path;
+  j["sim_target"] = "static6";  // 44° of pan from the station
+  const std::string path = (tmp / "omnimeter-narrow-session.json").string();
+  omni::io::write_file_atomic(path, j.dump());
+  auto s = omni::open_session(path);
+  const Eigen::Vector3d truth = omni::rig_truth_in_ref(s->instrument());
+  const omni::FramedPoint far = s->measure_at(truth);
+  CHECK(far.in_ref.ok());
+  CHECK(far.in_ref.extrapolated);
+  CHECK_THAT(far.in_ref.message, Catch::Contains("extrapolated") && Catch::Contains("pan"));
+  // Within the range, the same instrument does not flag (static0, 3° of pan).
+  j["sim_target"] = "static0";
+  omni::io::write_file_atomic(path, j.dump());
+  auto s0 = omni::open_session(path);
+  const omni::FramedPoint near = s0->measure_at(omni::rig_truth_in_ref(s0->instrument()));
+  CHECK(near.in_ref.ok());
+  CHECK_FALSE(near.in_ref.extrapolated);
+  CHECK(near.in_ref.message.empty());
+  std::remove(path.c_str());
+  std::remove(cal_path.c_str());
 }
