@@ -80,7 +80,7 @@ class Engine {
   void cmd_end_session(const Command& c);
   void cmd_home(const Command& c, Lock& lock);
   void cmd_go_to(const Command& c, Lock& lock);
-  void cmd_pt_meas(const Command& c, Lock& lock, Lines& data);
+  void cmd_pt_meas(const Command& c, Lock& lock, Lines& data, std::vector<WireError>& warnings);
   void cmd_get(const Command& c, Lines& data);
   void cmd_on_pt_meas_report(const Command& c);
   void cmd_on_move_report(const Command& c, Lines& data);

@@ -265,7 +265,7 @@ void Engine::run_normal(const Command& c, Lock& lock, std::uint64_t generation, 
     return;
   }
   if (n == "OnPtMeasReport") return cmd_on_pt_meas_report(c);
-  if (n == "PtMeas") return cmd_pt_meas(c, lock, data);
+  if (n == "PtMeas") return cmd_pt_meas(c, lock, data, warnings);
   if (n == "Get") return cmd_get(c, data);
   if (n == "GoTo") return cmd_go_to(c, lock);
   if (n == "StopDaemon" || n == "StopAllDaemons") return cmd_stop_daemon(c, warnings);
@@ -341,7 +341,8 @@ void Engine::cmd_go_to(const Command& c, Lock& lock) {
   after_move(lock);
 }
 
-void Engine::cmd_pt_meas(const Command& c, Lock& lock, Lines& data) {
+void Engine::cmd_pt_meas(const Command& c, Lock& lock, Lines& data,
+                         std::vector<WireError>& warnings) {
   require_motion(c);
   if (!tools_.active().can_measure) {
     throw WireFailure(2002, c.name, tools_.active().name + " cannot measure");
@@ -398,6 +399,9 @@ void Engine::cmd_pt_meas(const Command& c, Lock& lock, Lines& data) {
     line += (line.empty() ? "" : ", ") + item;
   }
   data.push_back(line);
+  // The point is measured, with a stage model fitted elsewhere: a warning (severity 1), so a
+  // client that watches errors knows (docs/ippdme.md).
+  if (p.in_ref.extrapolated) warnings.push_back(make_error(kErrExtrapolated, c.name));
 }
 
 void Engine::cmd_get(const Command& c, Lines& data) {

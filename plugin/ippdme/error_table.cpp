@@ -67,6 +67,7 @@ constexpr Entry kTable[] = {
     {kErrServerBusy, 3, "Server busy: another client is connected"},
     {kErrNoUncertainty, 2, "No uncertainty available for this point"},
     {kErrInstrumentFault, 3, "Instrument fault"},
+    {kErrExtrapolated, 1, "Measured outside the calibrated range"},
 };
 
 const Entry* find(int number) {

@@ -16,6 +16,7 @@ enum VendorError : int {
   kErrServerBusy = 8001,       ///< another client holds the connection
   kErrNoUncertainty = 8002,    ///< the instrument gave no covariance for the point
   kErrInstrumentFault = 8003,  ///< the instrument failed for a reason outside the spec's list
+  kErrExtrapolated = 8004,     ///< warning: measured outside the calibration's range of readings
 };
 
 struct WireError {

@@ -56,6 +56,15 @@ MeasuredPoint FakeInstrument::measure_locked() {
   p.reprojection_rms_px = 0.05;
   p.dots_used = 49;
   p.frame_id = next_frame_id_++;
+  if (pan_rad_ < config_.calibrated_pan_min_rad || pan_rad_ > config_.calibrated_pan_max_rad) {
+    std::ostringstream msg;
+    msg.precision(4);
+    msg << "extrapolated: pan " << pan_rad_ * kRadToDeg << "° outside the calibrated range ["
+        << config_.calibrated_pan_min_rad * kRadToDeg << "°, "
+        << config_.calibrated_pan_max_rad * kRadToDeg << "°]";
+    p.extrapolated = true;
+    p.message = msg.str();
+  }
   return p;
 }
 

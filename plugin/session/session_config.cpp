@@ -62,6 +62,10 @@ FakeInstrumentConfig read_fake(const io::JsonFile& f) {
     std::tie(c.range_min_m, c.range_max_m) = limits(f, n, "range_mm", w, 1e-3);
     if (!(c.range_min_m > 0)) f.fail(w + ".range_mm", "expected 0 < min < max");
   }
+  if (f.has(n, "calibrated_pan_deg")) {
+    std::tie(c.calibrated_pan_min_rad, c.calibrated_pan_max_rad) =
+        limits(f, n, "calibrated_pan_deg", w, kDegToRad);
+  }
   c.home_distance_m = f.number_or(n, "home_distance_mm", c.home_distance_m * 1e3, w) * 1e-3;
   if (!(c.home_distance_m > 0)) f.fail(w + ".home_distance_mm", "expected a positive value");
   return c;

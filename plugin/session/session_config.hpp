@@ -45,6 +45,9 @@ struct FakeInstrumentConfig {
   /// "range_mm": [min, max] distance from the camera at which the target can be measured; an aim
   /// point outside it is out of the instrument's measuring volume.
   double range_min_m = 0.3, range_max_m = 10.0;
+  /// "calibrated_pan_deg": [min, max]: points measured at pan readings outside it are flagged as
+  /// extrapolated, like a rig calibrated over that range only (default: everything calibrated).
+  double calibrated_pan_min_rad = -1e9, calibrated_pan_max_rad = 1e9;
 };
 
 /// "tracking": how the instrument follows a target (docs/tracking.md "Live tracking").

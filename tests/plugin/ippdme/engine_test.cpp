@@ -342,3 +342,17 @@ TEST_CASE("engine: PtMeas on the simulated paper-2024 rig measures the rendered 
   engine.feed("00005 PtMeas(X(2000), Y(0), Z(0))");
   CHECK(out[1] == R"(00005 ! Error(2, 1006, "PtMeas", "Surface not found"))");
 }
+
+TEST_CASE("engine: a point measured outside the calibrated range comes with a warning") {
+  // The fake is calibrated for pan within ±1°; its target is 2.9° off: measured, and flagged.
+  Harness h("fake-extrapolated-session.json");
+  h.ok("00001 StartSession()");
+  h.ok("00002 Home()");
+  const Lines m = h.run("00003 PtMeas(X(100), Y(-50), Z(2000))");
+  REQUIRE(m.size() == 4);
+  CHECK(std::regex_match(m[1], std::regex(R"(00003 # X\([^)]+\), Y\([^)]+\), Z\([^)]+\))")));
+  CHECK(m[2] == R"(00003 ! Error(1, 8004, "PtMeas", "Measured outside the calibrated range"))");
+  CHECK(m[3] == "00003 %");
+  // A warning does not stop the session: the next command runs.
+  CHECK(h.run("00004 IsHomed()")[1] == "00004 # IsHomed(1)");
+}
