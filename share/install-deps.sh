@@ -8,6 +8,7 @@ packages=(
   libvisp-dev visp-images-data
   libopencv-dev libeigen3-dev libceres-dev libapriltag-dev
   catch2 libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libbenchmark-dev
+  python3  # the command-line tests edit and read JSON with it; the tracking plot script
 )
 
 missing=()
