@@ -23,6 +23,10 @@ void SearchSpiralOptions::Check() const {
   if (!(drift_horizon_s >= 0.0) || !std::isfinite(drift_horizon_s)) {
     throw InvalidArgument("SearchSpiralOptions.drift_horizon_s must be finite and >= 0");
   }
+  if (!(hold_s >= 0.0) || !std::isfinite(hold_s) || !(hold_min_rate_rad_s >= 0.0) ||
+      !std::isfinite(hold_min_rate_rad_s)) {
+    throw InvalidArgument("SearchSpiralOptions: hold_s and hold_min_rate_rad_s must be >= 0");
+  }
   if (max_radius_rad / pitch_rad > 200.0) {
     throw InvalidArgument("SearchSpiralOptions: more than 200 turns (max_radius / pitch)");
   }
@@ -91,17 +95,27 @@ void SearchSpiral::set_drift(double pan_rate_rad_s, double tilt_rate_rad_s, doub
   drift_since_s_ = since_s;
 }
 
+double SearchSpiral::hold_duration_s() const {
+  return std::hypot(drift_pan_, drift_tilt_) >= options_.hold_min_rate_rad_s ? options_.hold_s
+                                                                             : 0.0;
+}
+
 SpiralPoint SearchSpiral::at(double elapsed_s) const {
   const double e = std::max(elapsed_s, 0.0);
+  const double hold = hold_duration_s();
+  const double path_s = e - hold;  // time along the spiral (< 0 while holding)
   SpiralPoint p;
-  const int pass = static_cast<int>(e / duration_s_);
-  if (pass >= options_.passes) {
+  const int pass = path_s < 0.0 ? 0 : static_cast<int>(path_s / duration_s_);
+  if (path_s < 0.0) {
+    p = point_at_theta(0.0);  // the centre; the drift below moves it
+    p.pan_rate_rad_s = p.tilt_rate_rad_s = 0.0;
+  } else if (pass >= options_.passes) {
     p = point_at_theta(options_.passes % 2 == 1 ? theta_max_ : 0.0);
     p.pan_rate_rad_s = p.tilt_rate_rad_s = 0.0;
     p.finished = true;
   } else {
     // Odd passes run the path backwards.
-    const double local = e - pass * duration_s_;
+    const double local = path_s - pass * duration_s_;
     const double tau = pass % 2 == 0 ? local : duration_s_ - local;
     const double x = tau / dt_s_;
     const std::size_t i = std::min(static_cast<std::size_t>(x), theta_.size() - 2);

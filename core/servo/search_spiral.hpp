@@ -12,8 +12,9 @@
 // the same path back inwards, and so on for `passes` passes (out, in, out, ...), so a target that
 // reappears near the centre (after an occlusion) is met again. The centre may drift: it starts at
 // the last known direction and moves on at the target's last angular rate for up to
-// drift_horizon_s (a target that was moving when it was lost is looked for where it went). Every
-// point is clamped into the stage limits.
+// drift_horizon_s (a target that was moving when it was lost is looked for where it went); such a
+// search first holds the drifting centre for hold_s (the target reappearing on its path after an
+// occlusion is met at once) before the spiral opens. Every point is clamped into the stage limits.
 #pragma once
 
 #include <vector>
@@ -30,6 +31,11 @@ struct SearchSpiralOptions {
   double max_accel_rad_s2 = 3.0;  ///< centripetal limit near the centre; 0: none [rad/s²]
   int passes = 4;                 ///< out, in, out, in; then the search has failed
   double drift_horizon_s = 3.0;   ///< how long the centre follows the last angular rate [s]
+  /// A target lost while moving (|drift rate| ≥ hold_min_rate_rad_s) is first looked for where
+  /// it went: the search holds the drifting centre for hold_s before the spiral opens. Most such
+  /// losses are occlusions, and the target reappears on its path. [s], [rad/s]
+  double hold_s = 1.0;
+  double hold_min_rate_rad_s = 0.01;
   void Check() const;
 };
 
@@ -52,8 +58,10 @@ class SearchSpiral {
   SpiralPoint at(double elapsed_s) const;
   /// Duration of one pass (centre to max_radius) [s].
   double duration_s() const { return duration_s_; }
-  /// Duration of all passes [s].
-  double total_duration_s() const { return duration_s_ * options_.passes; }
+  /// Duration of the hold (0 unless the drift is fast enough) and all passes [s].
+  double total_duration_s() const { return hold_duration_s() + duration_s_ * options_.passes; }
+  /// How long the search holds the drifting centre before the spiral opens [s].
+  double hold_duration_s() const;
   double centre_pan_rad() const { return pan0_; }
   double centre_tilt_rad() const { return tilt0_; }
 

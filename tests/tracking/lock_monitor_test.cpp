@@ -77,6 +77,7 @@ TEST_CASE("passes alternate outwards and inwards; the centre drifts for the hori
   SearchSpiralOptions opt;
   opt.passes = 3;
   opt.drift_horizon_s = 1.0;
+  opt.hold_s = 0.0;  // the hold has its own test below
   SearchSpiral s(0.0, 0.0, StageLimits{}, opt);
   const double d = s.duration_s();
   CHECK(s.total_duration_s() == Approx(3 * d));
@@ -96,6 +97,42 @@ TEST_CASE("passes alternate outwards and inwards; the centre drifts for the hori
   CHECK(s.at(0.0).pan_rate_rad_s - still.at(0.0).pan_rate_rad_s == Approx(0.1).margin(1e-9));
   CHECK(s.at(2 * d).pan_rad == Approx(0.1).margin(1e-6));  // drift stopped at 1 s
   CHECK_THROWS_AS(s.set_drift(std::nan(""), 0, 0), InvalidArgument);
+}
+
+TEST_CASE("a target lost while moving is first looked for on its path", "[servo][search]") {
+  SearchSpiralOptions opt;
+  opt.hold_s = 1.0;
+  opt.hold_min_rate_rad_s = 0.01;
+  opt.drift_horizon_s = 3.0;
+  SearchSpiralOptions no_hold = opt;
+  no_hold.hold_s = 0.0;
+  SearchSpiral held(0.1, 0.0, StageLimits{}, opt), open(0.1, 0.0, StageLimits{}, no_hold);
+  // Moving at 0.05 rad/s in pan, last seen 0.1 s before the search.
+  held.set_drift(0.05, 0.0, 0.1);
+  open.set_drift(0.05, 0.0, 0.1);
+  REQUIRE(held.hold_duration_s() == Approx(1.0));
+  CHECK(held.total_duration_s() == Approx(open.total_duration_s() + 1.0));
+  // While holding: exactly on the predicted path, at the target's rate.
+  for (double t : {0.0, 0.4, 0.9}) {
+    const SpiralPoint p = held.at(t);
+    CHECK(p.pan_rad == Approx(0.1 + 0.05 * (0.1 + t)).margin(1e-12));
+    CHECK(p.tilt_rad == Approx(0.0).margin(1e-12));
+    CHECK(p.pan_rate_rad_s == Approx(0.05).margin(1e-12));
+    CHECK(p.tilt_rate_rad_s == Approx(0.0).margin(1e-12));
+  }
+  // Then the same spiral as without the hold, around the centre that has drifted meanwhile.
+  for (double x : {0.3, 1.0, 1.7}) {
+    const SpiralPoint h = held.at(1.0 + x), o = open.at(x);
+    CHECK(h.pan_rad - 0.05 * (1.0 + x) == Approx(o.pan_rad - 0.05 * x).margin(1e-9));
+    CHECK(h.tilt_rad == Approx(o.tilt_rad).margin(1e-9));
+  }
+  // A target lost at rest (slower than hold_min_rate) is searched at once.
+  SearchSpiral rest(0.0, 0.0, StageLimits{}, opt);
+  rest.set_drift(0.005, 0.0, 0.1);
+  CHECK(rest.hold_duration_s() == 0.0);
+  SearchSpiralOptions bad = opt;
+  bad.hold_s = -1.0;
+  CHECK_THROWS_AS(bad.Check(), InvalidArgument);
 }
 
 TEST_CASE("the spiral never leaves the stage limits", "[servo][search][limits]") {

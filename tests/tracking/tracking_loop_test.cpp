@@ -127,6 +127,9 @@ TEST_CASE("a short occlusion is coasted through; a long one is searched and re-a
     const auto res = run_point_simulation(Trajectory::load(path), o);
     CHECK(res.summary.reacquisitions == 1);
     CHECK(res.summary.lock_lost_frames >= 30);
+    // The search holds the predicted path first, so the target is met as it reappears (it
+    // took 7.3 s when the spiral opened at once and passed the target's path too early).
+    CHECK(res.summary.max_reacquire_s < 1.5);
     CHECK(res.records.back().result.state == servo::LockState::kTracking);
     CHECK(res.summary.limit_hits == 0);
   }
