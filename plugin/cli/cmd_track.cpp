@@ -10,6 +10,8 @@
 #include <fmt/core.h>
 #include <signal.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <mutex>
@@ -86,6 +88,7 @@ nlohmann::json run_live(const omni::tracking::TrackRequest& req, const std::stri
   sigaddset(&stop_signals, SIGINT);
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  const auto started = std::chrono::steady_clock::now();
   session.track_start([&](const omni::FramedPoint& p) {
     std::lock_guard<std::mutex> lock(score.mutex);
     ++score.points;
@@ -122,9 +125,15 @@ nlohmann::json run_live(const omni::tracking::TrackRequest& req, const std::stri
   j["version"] = 1;
   j["mode"] = "live";
   j["instrument"] = st.description;
-  j["frames"] = st.track.frames;
-  j["duration_s"] = st.track.elapsed_s;
-  j["frame_rate_hz"] = st.track.elapsed_s > 0 ? st.track.frames / st.track.elapsed_s : 0.0;
+  // An instrument without frame counters (the fake) delivers one point per frame.
+  const int frames = std::max(st.track.frames, score.points);
+  const double elapsed_s =
+      st.track.frames > 0
+          ? st.track.elapsed_s
+          : std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  j["frames"] = frames;
+  j["duration_s"] = elapsed_s;
+  j["frame_rate_hz"] = elapsed_s > 0 ? frames / elapsed_s : 0.0;
   j["rate_hz"] = st.track.loop_s_total > 0 ? st.track.frames / st.track.loop_s_total : 0.0;
   j["lock_lost_frames"] = st.track.lock_lost_frames;
   j["reacquisitions"] = st.track.reacquisitions;
