@@ -22,6 +22,14 @@ using Deadline = SteadyClock::time_point;
 /// A deadline `timeout` from now.
 inline Deadline deadline_in(SteadyClock::duration timeout) { return SteadyClock::now() + timeout; }
 
+/// Unix time [s] of a point on the monotonic clock (the epoch measured points are reported in),
+/// through the offset between the two clocks now.
+inline double unix_seconds(TimePoint t) {
+  using Seconds = std::chrono::duration<double>;
+  return Seconds(std::chrono::system_clock::now().time_since_epoch()).count() -
+         Seconds(SteadyClock::now() - t).count();
+}
+
 enum class Axis { kPan, kTilt };
 const char* axis_name(Axis axis);
 

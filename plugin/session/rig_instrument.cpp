@@ -44,9 +44,7 @@ constexpr auto kMoveTimeout = std::chrono::seconds(30);
 constexpr auto kQueryTimeout = std::chrono::seconds(2);
 constexpr double kSimFrameRateHz = 15.0;  ///< the renderer's pace on a 2-core machine
 
-using Seconds = std::chrono::duration<double>;
-
-double now_unix_s() { return Seconds(std::chrono::system_clock::now().time_since_epoch()).count(); }
+double now_unix_s() { return drivers::unix_seconds(drivers::SteadyClock::now()); }
 
 /// The simulated world of a "sim" camera: where the measured target is, as time goes on.
 /// Thread-safe (the tracking thread renders while the session thread may ask for the truth).
@@ -154,7 +152,7 @@ class RigInstrument final : public Instrument {
     MeasuredPoint m =
         omni::measure_point(p_.calibration, reading.pan_rad, reading.tilt_rad, obs.cam_from_target,
                             obs.pose_covariance, p_.target.reference_point_in_target);
-    m.time_s = now_unix_s() - Seconds(drivers::SteadyClock::now() - frame->stamp).count();
+    m.time_s = drivers::unix_seconds(frame->stamp);
     m.frame_id = static_cast<std::int64_t>(frame->index);
     m.reprojection_rms_px = obs.reprojection_rms_px;
     m.dots_used = obs.dots_used;
@@ -293,7 +291,7 @@ std::unique_ptr<drivers::CameraSource> sim_camera(const sim::Rig& rig, drivers::
         sim_stage ? sim_stage->ref_from_cam_true()
                   : rig.stage.ref_from_cam(rig.stage.encoder1.true_from_reading(r.pan_rad),
                                            rig.stage.encoder2.true_from_reading(r.tilt_rad));
-    const double stamp_unix = now_unix_s() - Seconds(drivers::SteadyClock::now() - r.stamp).count();
+    const double stamp_unix = drivers::unix_seconds(r.stamp);
     std::vector<sim::PlanarObject> objects;
     if (const auto ref_from_target = world->ref_from_target_at(stamp_unix)) {
       const Rigid3d cam_from_target = ref_from_cam.inverse() * *ref_from_target;

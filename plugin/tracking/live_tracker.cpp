@@ -16,8 +16,6 @@ namespace {
 
 using Seconds = std::chrono::duration<double>;
 
-double unix_now_s() { return Seconds(std::chrono::system_clock::now().time_since_epoch()).count(); }
-
 servo::PixelIntrinsics pixel_intrinsics(const vpCameraParameters& cam) {
   return {cam.get_px(), cam.get_py(), cam.get_u0(), cam.get_v0()};
 }
@@ -76,7 +74,7 @@ LiveTracker::LiveTracker(drivers::Stage& stage, drivers::CameraSource& camera,
             for_devices(options_.tracking, intrinsics_, options_.goal_at_principal_point, stage_)),
       vision_(std::make_unique<vision::DotTracker>(intrinsics_, target_)),
       t0_(drivers::SteadyClock::now()),
-      unix_at_t0_(unix_now_s()) {}
+      unix_at_t0_(drivers::unix_seconds(t0_)) {}
 
 LiveTracker::~LiveTracker() {
   try {
