@@ -31,6 +31,8 @@ struct ModelBlocks {
   std::vector<const double*> ordered() const {
     return {axis1, axis2, scale1, harm1, scale2, harm2};
   }
+  /// The same, mutable: the first parameter blocks of every view's residual.
+  std::vector<double*> ordered() { return {axis1, axis2, scale1, harm1, scale2, harm2}; }
 };
 
 /// ref_from_cam on any scalar from the model blocks, readings and a view correction.

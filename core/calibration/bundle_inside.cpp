@@ -170,14 +170,8 @@ void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOu
     PointSet* s = bp->add_set(data.camera, start.view_points[i], v.points_px, w, camera);
     auto* cost = new SetCost<InsideViewTransform>(
         InsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, s, {6, 6, 1, 4, 1, 4, 2, 6});
-    std::vector<double*> params{mb.axis1,
-                                mb.axis2,
-                                mb.scale1,
-                                mb.harm1,
-                                mb.scale2,
-                                mb.harm2,
-                                nb->corrections[i].data(),
-                                nb->ref_from_target[v.target].data()};
+    std::vector<double*> params = mb.ordered();
+    params.insert(params.end(), {nb->corrections[i].data(), nb->ref_from_target[v.target].data()});
     bp->problem.AddResidualBlock(cost, nullptr, params);
     bp->blocks.push_back({s, cost, params});
   }

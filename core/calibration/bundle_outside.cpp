@@ -85,15 +85,9 @@ void add_outside_in(BundleProblem* bp, const OutsideInData& data, const OutsideI
     auto* cost = new SetCost<OutsideViewTransform>(
         OutsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, s,
         {6, 6, 1, 4, 1, 4, 2, 6, 6});
-    std::vector<double*> params{mb.axis1,
-                                mb.axis2,
-                                mb.scale1,
-                                mb.harm1,
-                                mb.scale2,
-                                mb.harm2,
-                                nb->corrections[step_index[v.step]].data(),
-                                nb->cam_from_ref[v.camera].data(),
-                                nb->ref_from_board.data()};
+    std::vector<double*> params = mb.ordered();
+    params.insert(params.end(), {nb->corrections[step_index[v.step]].data(),
+                                 nb->cam_from_ref[v.camera].data(), nb->ref_from_board.data()});
     bp->problem.AddResidualBlock(cost, nullptr, params);
     bp->blocks.push_back({s, cost, params});
   }
