@@ -57,6 +57,21 @@ using ReadingLimits = AngleLimits<EncoderReadingsTag>;
 /// Limits of the pan and tilt true angles [rad].
 using TrueAngleLimits = AngleLimits<TrueAnglesTag>;
 
+struct EncoderModel;
+
+/// An interval's ends carried through an axis's encoder model: reading -> true angle, and true
+/// angle -> reading (EncoderModel::true_from_reading / reading_from_true). An end beyond
+/// kUnlimitedEndRad (about 160 000 turns) means "unlimited" and stays as it is, so a stage without
+/// limits stays without them whatever the model's scale.
+constexpr double kUnlimitedEndRad = 1e6;
+TrueAngleInterval true_interval(const ReadingInterval& readings, const EncoderModel& encoder);
+ReadingInterval reading_interval(const TrueAngleInterval& angles, const EncoderModel& encoder);
+/// Both axes: pan through `pan_encoder`, tilt through `tilt_encoder`.
+TrueAngleLimits true_limits(const ReadingLimits& readings, const EncoderModel& pan_encoder,
+                            const EncoderModel& tilt_encoder);
+ReadingLimits reading_limits(const TrueAngleLimits& angles, const EncoderModel& pan_encoder,
+                             const EncoderModel& tilt_encoder);
+
 /// The same numbers taken as the other kind of limits, without an encoder model: only where the
 /// caller states why that is right (e.g. a simulation whose encoders are ideal near zero).
 template <class To, class From>

@@ -30,6 +30,7 @@
 
 #include "core/calibration/calibration_file.hpp"
 #include "core/check/check_targets.hpp"
+#include "core/kinematics/angle_limits.hpp"
 #include "core/measure/frame_measurement.hpp"
 #include "core/sim/render.hpp"
 #include "core/sim/rig.hpp"
@@ -323,14 +324,8 @@ class RigInstrument final : public Instrument {
  private:
   // The stage's limits are on readings; aiming works in true angles.
   TrueAngleLimits true_limits() const {
-    const ReadingLimits r = tracking::limits_of(*p_.stage);
     const TwoAxisModel& m = p_.calibration.model;
-    TrueAngleLimits t;
-    t.pan.min_rad = m.encoder1.true_from_reading(r.pan.min_rad);
-    t.pan.max_rad = m.encoder1.true_from_reading(r.pan.max_rad);
-    t.tilt.min_rad = m.encoder2.true_from_reading(r.tilt.min_rad);
-    t.tilt.max_rad = m.encoder2.true_from_reading(r.tilt.max_rad);
-    return t;
+    return omni::true_limits(tracking::limits_of(*p_.stage), m.encoder1, m.encoder2);
   }
 
   RigParts p_;
