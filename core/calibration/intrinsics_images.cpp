@@ -102,6 +102,13 @@ ImageIntrinsics calibrate_intrinsics_from_images(const std::vector<std::string>&
   std::vector<IntrinsicsView> views;
   std::vector<size_t> view_frame;
   for (size_t i = 0; i < files.size(); ++i) {
+    struct Progress {  // reported for every file, skipped or not, once its search is over
+      const ImageIntrinsicsOptions& o;
+      size_t done, total;
+      ~Progress() {
+        if (o.progress) o.progress(done, total);
+      }
+    } progress{options, i + 1, files.size()};
     FrameOutcome& f = out.frames[i];
     if (!f.used) continue;
     f.used = false;
@@ -146,6 +153,7 @@ ImageIntrinsics calibrate_intrinsics_from_images(const std::vector<std::string>&
   for (size_t k = 0; k < views.size(); ++k) {
     out.frames[view_frame[k]].rms_px = out.result.per_image_rms_px[k];
   }
+  out.views = std::move(views);
   return out;
 }
 

@@ -7,6 +7,8 @@
 // (calibrate_intrinsics). Circle grids are calibrated with the perspective-bias correction.
 #pragma once
 
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,12 +32,18 @@ struct ImageIntrinsicsOptions {
   std::string size_source = "camera XML";  ///< named in the skip reason when width > 0
   int min_frames = 3;                      ///< Zhang's method needs 3 views
   CircleBiasOptions bias;
+  /// Called once per file, in order, when its turn is over (used or skipped), with (files done,
+  /// files): decoding and the board search are the slow part of a long run (the CLI's progress).
+  std::function<void(size_t, size_t)> progress;
 };
 
 struct ImageIntrinsics {
   IntrinsicsResult result;
   std::vector<FrameOutcome> frames;  ///< one per file, in input order
-  unsigned width = 0, height = 0;    ///< the image size calibrated
+  /// The used frames' detections (name = file), in the order of result.per_image_rms_px and
+  /// result.cam_from_board: what the residual plot draws (intrinsics_plot.hpp in omni_report).
+  std::vector<IntrinsicsView> views;
+  unsigned width = 0, height = 0;  ///< the image size calibrated
   size_t used() const;
 };
 
