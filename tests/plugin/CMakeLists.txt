@@ -34,6 +34,10 @@ add_test(NAME capi_exports_test
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:omnimeter_plugin>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
 
+# The intrinsics residual plot (SVG) on ViSP's grid36 photographs and a made-up result.
+omni_add_test(report_intrinsics_plot_test SOURCES report/intrinsics_plot_test.cpp
+              LINK omni::report omni::calibration omni::io TIMEOUT 120)
+
 omni_add_test(ippdme_protocol_test SOURCES ippdme/protocol_test.cpp LINK omni::ippdme TIMEOUT 60)
 omni_add_test(ippdme_engine_test SOURCES ippdme/engine_test.cpp LINK omni::ippdme TIMEOUT 60)
 # NIST's conformance programs are not part of the repository: the one place to say where they are
