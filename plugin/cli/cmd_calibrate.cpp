@@ -2,14 +2,16 @@
 // `omnimeter calibrate axes --sequence OUTSIDE --sequence INSIDE --method bundle_joint ...` and
 // `omnimeter calibrate intrinsics --images DIR --board FILE --out FILE.xml` (or --sequence DIR
 // --camera NAME): thin calls into
-// core/calibration (docs/calibration.md). Progress goes to stderr when it is a terminal; a summary
-// goes to stdout, with the estimated noise, the quality figures and their limits. A refused
-// calibration (CalibrationError) writes no file and exits 5; with --force it is written marked
-// failed and the exit code is still 5.
+// core/calibration (docs/calibration.md). Progress goes to stderr: a bar when it is a terminal;
+// intrinsics, when it is not (a log), a line per tenth of the frames. A summary goes to stdout,
+// with the estimated noise, the quality figures and their limits. A refused calibration
+// (CalibrationError) writes no file and exits 5; with --force it is written marked failed and the
+// exit code is still 5.
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,12 +28,14 @@
 #include "core/vision/board_file.hpp"
 #include "core/vision/visp_camera.hpp"
 #include "plugin/cli/command.hpp"
+#include "plugin/report/intrinsics_plot.hpp"
 
 namespace {
 
 struct CalibrateArgs {
   std::string sequence, out, method = "bundle", rig, camera = "main";
   std::string images, board, camera_xml;  ///< intrinsics from a plain folder
+  std::string plot;                       ///< intrinsics: the residual plot (SVG) to write
   std::vector<std::string> sequences;     ///< axes: one, or two for bundle_joint (outside, inside)
   double pixel_sigma_px = 0;
   double repeatability_deg = -1;
@@ -50,6 +54,31 @@ std::function<void(size_t, size_t)> progress_bar(const char* what) {
     if (done == total) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   };
+}
+
+// Progress for a log (stderr not a terminal): one line each time another tenth of the frames is
+// done, so that a long run's log shows where it is.
+std::function<void(size_t, size_t)> progress_lines(const char* what) {
+  if (::isatty(::fileno(stderr))) return {};
+  return [what](size_t done, size_t total) {
+    if (total == 0 || done * 10 / total == (done - 1) * 10 / total) return;
+    std::fprintf(stderr, "%s: %zu/%zu frames (%zu %%)\n", what, done, total, done * 100 / total);
+    std::fflush(stderr);
+  };
+}
+
+// --plot's folder must exist before a long run, not only at its end.
+void check_plot_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (p.filename().empty() || fs::is_directory(p, ec)) {
+    throw omni::InvalidArgument("--plot " + path + ": not a file name");
+  }
+  if (!fs::is_directory(dir, ec)) {
+    throw omni::InvalidArgument("--plot " + path + ": no folder " + dir.string());
+  }
 }
 
 // The board: from --rig when given (printed: it overrides the sequence's), else the one the
@@ -281,8 +310,11 @@ int run_intrinsics(const CalibrateArgs& a) {
     for (const auto& f : seq.frames)
       if (f.camera == a.camera) files.push_back(seq.path_of(f.image));
   }
+  if (!a.plot.empty()) check_plot_path(a.plot);
+  opt.progress = progress_lines("detecting");
   std::printf("calibrate intrinsics: board %s (%s), %zu files\n", board.name.c_str(),
               board.describe().c_str(), files.size());
+  std::fflush(stdout);
   const omni::ImageIntrinsics run = omni::calibrate_intrinsics_from_images(files, board, opt);
   const omni::IntrinsicsResult& r = run.result;
   omni::vision::save_camera_xml(a.out,
@@ -325,6 +357,11 @@ int run_intrinsics(const CalibrateArgs& a) {
         r.kdu_fit.monotonic_radius_px, 100.0 * r.kdu_fit.image_fraction);
   } else {
     std::printf("  the distortion is monotonic over the whole image (kud >= 0)\n");
+  }
+  if (!a.plot.empty()) {
+    omni::report::write_intrinsics_plot(a.plot, run.views, r);
+    std::printf("  plot: residuals x%g per image and the radial distortion curve -> %s\n",
+                omni::report::residual_plot_scale(run.views, r), a.plot.c_str());
   }
   for (const omni::FrameOutcome& f : run.frames) {
     if (f.used) {
@@ -395,6 +432,9 @@ omni::cli::Registrar reg{
       intr->add_option("--camera", args->camera,
                        "Camera name: in the sequence, and in the XML written (default main)");
       intr->add_option("--out", args->out, "ViSP XML file to write")->required();
+      intr->add_option("--plot", args->plot,
+                       "SVG file to write: each image's residuals as arrows (scale stated) and "
+                       "the radial distortion curve (docs/calibration.md \"The residual plot\")");
       intr->add_option("--rig", args->rig,
                        "Rig file whose board to use instead of the sequence's (default: the "
                        "sequence's rig copy)");

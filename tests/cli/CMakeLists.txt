@@ -23,7 +23,8 @@ add_test(NAME cli_gige_rig
                  $<TARGET_FILE:capi_rig_host>)
 set_tests_properties(cli_gige_rig PROPERTIES TIMEOUT 240 LABELS "cli" SKIP_RETURN_CODE 77
   RESOURCE_LOCK gige_loopback ENVIRONMENT "OMNI_SHARE_DIR=${PROJECT_SOURCE_DIR}/share")
-# calibrate intrinsics on a folder of photographs (ViSP's grid36), frames accounted for.
+# calibrate intrinsics on a folder of photographs (ViSP's grid36), frames accounted for; --plot and
+# the progress lines in a log (stderr not a terminal).
 add_test(NAME cli_intrinsics
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/intrinsics_cli.sh $<TARGET_FILE:omnimeter>)
 set_tests_properties(cli_intrinsics PROPERTIES TIMEOUT 120 LABELS "cli")

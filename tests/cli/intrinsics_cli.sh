@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `calibrate intrinsics --images DIR --board FILE` on ViSP's grid36 photographs (issue 13): the
 # XML and its report are written, a non-image in the folder is skipped with its reason (printed
-# and in the report), too few usable frames exit 5 listing the skipped ones, bad input exits 2.
+# and in the report), --plot writes the residual plot and a log gets progress lines, too few
+# usable frames exit 5 listing the skipped ones, bad input exits 2.
 set -euo pipefail
 omni="$1"
 src="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -32,6 +33,47 @@ assert all(f["grid36-0%d.pgm" % i]["used"] and f["grid36-0%d.pgm" % i]["rms_px"]
 assert all(r["sigma"][k] > 0 for k in ("px", "py", "u0", "v0", "kud")), r["sigma"]
 assert len(r["covariance"]) == 5 and r["image_width_px"] == 640
 PY
+
+# --plot FILE.svg with stderr to a log (not a terminal), on 20 files (each photograph 5 times): a
+# progress line per tenth of the files, the SVG written (well-formed, an arrow per point, a label
+# per image) and named in the output; a --plot path in a missing folder is refused before the
+# run, naming it, with nothing written.
+mkdir "$work/img20"
+for i in 1 2 3 4; do
+  for c in a b c d e; do cp "$photos/grid36-0$i.pgm" "$work/img20/grid36-0$i$c.pgm"; done
+done
+"$omni" calibrate intrinsics --images "$work/img20" --board "$board" --out "$work/cam-p.xml" \
+  --plot "$work/residuals.svg" > "$work/out" 2> "$work/log" \
+  || fail "calibration failed: $(cat "$work/out" "$work/log")"
+cat "$work/out" "$work/log"
+for n in 2 4 6 8 10 12 14 16 18 20; do
+  grep -qxF "detecting: $n/20 frames ($((n * 5)) %)" "$work/log" || fail "no progress line $n/20"
+done
+[ "$(grep -c '^detecting: ' "$work/log")" -eq 10 ] || fail "not one line per tenth of the files"
+grep -qF -- "-> $work/residuals.svg" "$work/out" || fail "the plot is not named in the output"
+[ -s "$work/residuals.svg" ] || fail "no SVG"
+python3 - "$work/residuals.svg" <<'PY' || fail "SVG"
+import sys, xml.etree.ElementTree as ET
+root = ET.parse(sys.argv[1]).getroot()
+ns = "{http://www.w3.org/2000/svg}"
+assert root.tag == ns + "svg", root.tag
+lines = [e for e in root.iter(ns + "line") if e.get("class") == "residual"]
+assert len(lines) == 20 * 36, len(lines)
+labels = ["".join(e.itertext()) for e in root.iter(ns + "text") if e.get("class") == "image-label"]
+assert len(labels) == 20, labels
+for i in range(1, 5):
+    assert any("grid36-0%de.pgm: rms " % i in l for l in labels), labels
+PY
+
+# A --plot path in a missing folder: exit 2 before the run, the path named, nothing written.
+set +e
+err=$("$omni" calibrate intrinsics --images "$work/img" --board "$board" --out "$work/c4.xml" \
+  --plot "$work/nope/r.svg" 2>&1 >/dev/null)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "bad --plot path: exit $code (want 2): $err"
+echo "$err" | grep -qF "$work/nope/r.svg" || fail "the bad path is not named: $err"
+[ ! -e "$work/nope" ] && [ ! -e "$work/c4.xml" ] || fail "something was written for a bad --plot"
 
 # Too few usable frames: exit 5, every skipped frame named with its reason.
 rm "$work/img/grid36-03.pgm" "$work/img/grid36-04.pgm"
