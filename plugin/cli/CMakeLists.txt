@@ -1,7 +1,7 @@
 # The `omnimeter` executable: main.cpp plus every cmd_*.cpp in this folder (each registers itself).
 # It links every face library; plugin/CMakeLists.txt adds this folder last.
 file(GLOB omni_cli_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(omnimeter main.cpp ${omni_cli_commands})
+add_executable(omnimeter main.cpp progress.cpp ${omni_cli_commands})
 target_include_directories(omnimeter PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(omnimeter PRIVATE OMNI_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(omnimeter PRIVATE omni::core omni::drivers omni::emulators omni::session

@@ -7,7 +7,6 @@
 // with the estimated noise, the quality figures and their limits. A refused calibration
 // (CalibrationError) writes no file and exits 5; with --force it is written marked failed and the
 // exit code is still 5.
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -28,6 +27,7 @@
 #include "core/vision/board_file.hpp"
 #include "core/vision/visp_camera.hpp"
 #include "plugin/cli/command.hpp"
+#include "plugin/cli/progress.hpp"
 #include "plugin/report/intrinsics_plot.hpp"
 
 namespace {
@@ -43,29 +43,6 @@ struct CalibrateArgs {
   omni::QualityLimits limits;
   bool force = false;
 };
-
-std::function<void(size_t, size_t)> progress_bar(const char* what) {
-  if (!::isatty(STDERR_FILENO)) return {};
-  return [what](size_t done, size_t total) {
-    const int width = 40;
-    const int filled = total ? static_cast<int>(width * done / total) : width;
-    std::fprintf(stderr, "\r  %s [%-*s] %zu/%zu", what, width, std::string(filled, '#').c_str(),
-                 done, total);
-    if (done == total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  };
-}
-
-// Progress for a log (stderr not a terminal): one line each time another tenth of the frames is
-// done, so that a long run's log shows where it is.
-std::function<void(size_t, size_t)> progress_lines(const char* what) {
-  if (::isatty(::fileno(stderr))) return {};
-  return [what](size_t done, size_t total) {
-    if (total == 0 || done * 10 / total == (done - 1) * 10 / total) return;
-    std::fprintf(stderr, "%s: %zu/%zu frames (%zu %%)\n", what, done, total, done * 100 / total);
-    std::fflush(stderr);
-  };
-}
 
 // --plot's folder must exist before a long run, not only at its end.
 void check_plot_path(const std::string& path) {
@@ -168,7 +145,7 @@ int run_axes(const CalibrateArgs& a) {
   opt.bundle.harmonic_bound_rad = a.harmonic_bound_deg * M_PI / 180.0;
   opt.bundle.quality = a.limits;
   opt.bundle.keep_failed = a.force;
-  opt.progress = progress_bar("detecting");
+  opt.progress = omni::cli::frame_progress("detecting");
   omni::SequenceCalibrationReport report;
   const omni::Calibration cal = omni::calibrate_from_sequences(a.sequences, method, opt, &report);
   omni::write_calibration(a.out, cal);
@@ -311,7 +288,7 @@ int run_intrinsics(const CalibrateArgs& a) {
       if (f.camera == a.camera) files.push_back(seq.path_of(f.image));
   }
   if (!a.plot.empty()) check_plot_path(a.plot);
-  opt.progress = progress_lines("detecting");
+  opt.progress = omni::cli::frame_progress("detecting");
   std::printf("calibrate intrinsics: board %s (%s), %zu files\n", board.name.c_str(),
               board.describe().c_str(), files.size());
   std::fflush(stdout);

@@ -3,7 +3,6 @@
 // (core/measure, docs/uncertainty.md). A frame that fails is a CSV row with its status and reason;
 // `--resume` continues a killed run and ends with the same file. Progress on stderr when it is a
 // terminal.
-#include <unistd.h>
 
 #include <cstdio>
 #include <memory>
@@ -11,6 +10,7 @@
 #include "core/calibration/calibration_file.hpp"
 #include "core/measure/sequence_measurement.hpp"
 #include "plugin/cli/command.hpp"
+#include "plugin/cli/progress.hpp"
 
 namespace {
 
@@ -36,16 +36,7 @@ int run_measure(const MeasureArgs& a) {
   }
   opt.detect.pose.method = a.pose == "p4p" ? omni::vision::PoseOptions::Method::kCornerP4P
                                            : omni::vision::PoseOptions::Method::kAllDots;
-  if (::isatty(STDERR_FILENO)) {
-    opt.progress = [](size_t done, size_t total) {
-      const int width = 40;
-      const int filled = total ? static_cast<int>(width * done / total) : width;
-      std::fprintf(stderr, "\r  measuring [%-*s] %zu/%zu", width, std::string(filled, '#').c_str(),
-                   done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-      std::fflush(stderr);
-    };
-  }
+  opt.progress = omni::cli::frame_progress("measuring");
   const std::vector<omni::MeasuredRow> rows = omni::measure_sequence(cal, a.sequence, opt);
   size_t ok = 0;
   for (const auto& r : rows) ok += r.point.ok();

@@ -3,7 +3,6 @@
 // a terminal; one summary line goes to stdout.
 // `omnimeter simulate --random-rig SEED --out rig.json`: draws a random rig (core/sim/random_rig)
 // and writes it with its target file beside it, nothing rendered.
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -16,6 +15,7 @@
 #include "core/sim/rig.hpp"
 #include "core/sim/rig_check.hpp"
 #include "plugin/cli/command.hpp"
+#include "plugin/cli/progress.hpp"
 
 namespace {
 
@@ -73,16 +73,7 @@ int run_simulate(const SimulateArgs& args) {
   options.max_frames = args.max_frames;
   options.image_format = args.image_format;
   options.write_truth = !args.no_truth;
-  if (::isatty(STDERR_FILENO)) {
-    options.progress = [](size_t done, size_t total) {
-      const int width = 40;
-      const int filled = total ? static_cast<int>(width * done / total) : width;
-      std::fprintf(stderr, "\r  rendering [%-*s] %zu/%zu", width, std::string(filled, '#').c_str(),
-                   done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-      std::fflush(stderr);
-    };
-  }
+  options.progress = omni::cli::frame_progress("rendering");
   const omni::sim::RunSummary s = omni::sim::run_experiment(rig, options);
   std::printf(
       "simulate: %s on rig %s, seed %llu: %zu frames at %zu stage positions in %s (%.1f s)\n",
