@@ -40,6 +40,41 @@ struct Ellipse {
   }
 };
 
+// True when the cut below would keep every ring pixel (no neighbour, board edge or stray mark in
+// the ring: the common case), decided without the two selections over the whole ring. The median
+// is the same order statistic, found through a histogram of fixed 1/4-grey bins about 0 (the
+// residuals of a plane fitted to all of the ring have mean 0) and a selection within its bin
+// only; the median absolute deviation is only bounded from below by a count. False means
+// "not shown clean": the caller then takes the full path, so the result is the same either way.
+bool ring_is_clean(const std::vector<float>& resid, double min_resid) {
+  constexpr int kBins = 256;
+  constexpr double kPerGrey = 4.0, kOrigin = 32.0;  // bins cover [-32, 32) grey, ends open
+  auto bin_of = [](float r) {
+    const double t = (r + kOrigin) * kPerGrey;  // monotone in r: the bins keep the order
+    return !(t > 0) ? 0 : t >= kBins - 1 ? kBins - 1 : static_cast<int>(t);
+  };
+  int count[kBins] = {};
+  for (const float r : resid) ++count[bin_of(r)];
+  const size_t mid = resid.size() / 2;
+  size_t below = 0;
+  int b = 0;
+  while (below + count[b] <= mid) below += count[b++];
+  thread_local std::vector<float> in_bin;
+  in_bin.clear();
+  for (const float r : resid)
+    if (bin_of(r) == b) in_bin.push_back(r);
+  std::nth_element(in_bin.begin(), in_bin.begin() + (mid - below), in_bin.end());
+  const double med = in_bin[mid - below];
+  // The cut is med − max(6, 4·1.4826·MAD): at least 6 grey below the median.
+  if (min_resid >= med - 6.0) return true;
+  // Otherwise the lowest pixel is kept if the MAD reaches `need` (with a relative slack far above
+  // the rounding): so it does if at most `mid` deviations are smaller than `need`.
+  const double need = (med - min_resid) / (4.0 * 1.4826) * (1.0 + 1e-7);
+  size_t nearer = 0;
+  for (const float r : resid) nearer += static_cast<float>(std::abs(r - med)) < need;
+  return nearer <= mid;
+}
+
 RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
                        const Eigen::Matrix2d& cov_px2, const RefineOptions& opt) {
   RefinedDot out;
@@ -131,13 +166,16 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
     ata << n, sx, sy, sx, sxx, sxy, sy, sxy, syy;
     plane = ata.ldlt().solve(Eigen::Vector3d(sg, sgx, sgy));
     resid.resize(ring.size());
-    double s2 = 0;
+    double s2 = 0, min_resid = 1e30;
     for (size_t i = 0; i < ring.size(); ++i) {
       const RingPx& p = ring[i];
       resid[i] = static_cast<float>(p.g - (plane(0) + plane(1) * p.dx + plane(2) * p.dy));
       if (keep[i]) s2 += static_cast<double>(resid[i]) * resid[i];
+      min_resid = std::min(min_resid, static_cast<double>(resid[i]));
     }
     out.background_rms = std::sqrt(s2 / n);
+    // A clean ring keeps all its pixels at the first fit: the cut would change nothing.
+    if (fit == 0 && plane.allFinite() && ring_is_clean(resid, min_resid)) break;
     spread = resid;
     const size_t mid = spread.size() / 2;
     std::nth_element(spread.begin(), spread.begin() + mid, spread.end());
