@@ -61,7 +61,9 @@ struct BundleOptions {
   double huber_threshold = 3.0;  ///< in units of σ
   /// Outer rounds of robust reweighting and noise estimation (each a warm re-solve); they stop
   /// when the weights are stable and every σ changed by less than `noise_tolerance` (relative).
-  int max_rounds = 12;
+  /// Förstner's iteration converges linearly; where two components are barely told apart the
+  /// rate is slow (0.83 per round on random rig 8's outside-in data: 22 rounds), so 40.
+  int max_rounds = 40;
   double noise_tolerance = 1e-3;
   int max_iterations = 100;
   /// Threads of the parts whose sums are taken in a fixed order (the per-view evaluations of the

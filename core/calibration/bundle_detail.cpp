@@ -362,6 +362,8 @@ void solve_robust(BundleProblem* bp, const BundleOptions& options, Calibration* 
   }
   bool converged = false;
   double last_change = 0;
+  std::string last_changing;
+  bool weights_changed = false;
   for (int round = 0; round < options.max_rounds; ++round) {
     const ceres::Solver::Summary summary = solve_once(bp, so);
     iterations += static_cast<int>(summary.iterations.size());
@@ -413,34 +415,55 @@ void solve_robust(BundleProblem* bp, const BundleOptions& options, Calibration* 
     const NormalSummary ns = summarise_normal_equations(*bp, options.num_threads);
     if (!ns.positive_definite) break;  // the gates name the weak direction
     double change = 0;
+    std::string changing;  // the component that changed most, for the note if it never settles
+    const auto track = [&](double c, const std::string& name) {
+      if (c > change) {
+        change = c;
+        changing = name;
+      }
+    };
     if (estimate_sigma) {
       for (size_t g = 0; g < num_groups; ++g) {
-        change = std::max(change, update_component(ns.pixel_sq_in[g], ns.pixel_rows_in[g],
-                                                   ns.pixel_rows[g], ns.pixel_trace[g], kappa,
-                                                   &bp->weightings[g].inv_sigma, &noise.pixel[g]));
+        track(update_component(ns.pixel_sq_in[g], ns.pixel_rows_in[g], ns.pixel_rows[g],
+                               ns.pixel_trace[g], kappa, &bp->weightings[g].inv_sigma,
+                               &noise.pixel[g]),
+              "pixel sigma of " + noise.pixel[g].name);
       }
     }
     if (estimate_rep) {
       for (int a = 0; a < 2; ++a) {
-        change = std::max(
-            change, update_component(ns.prior_sq_in[a], ns.prior_rows_in[a], ns.prior_rows[a],
-                                     ns.prior_trace[a], kappa1,
-                                     a == 0 ? &bp->prior.inv_sigma_pan : &bp->prior.inv_sigma_tilt,
-                                     a == 0 ? &noise.pan : &noise.tilt));
+        track(update_component(ns.prior_sq_in[a], ns.prior_rows_in[a], ns.prior_rows[a],
+                               ns.prior_trace[a], kappa1,
+                               a == 0 ? &bp->prior.inv_sigma_pan : &bp->prior.inv_sigma_tilt,
+                               a == 0 ? &noise.pan : &noise.tilt),
+              a == 0 ? "pan repeatability" : "tilt repeatability");
       }
     }
+    last_changing = changing;
     last_change = change;
+    weights_changed = changed;
     if (!changed && change < options.noise_tolerance) {
       converged = true;
       break;
     }
   }
   if (!converged && bp->unsettled.empty()) {
-    char note[200];
-    std::snprintf(note, sizeof note,
-                  "the robust weights and noise estimates did not settle in %d rounds (last change "
-                  "%.2g)",
-                  options.max_rounds, last_change);
+    // Say what kept moving and what the user can do about it. The weights follow the σ they are
+    // judged by, so a σ still moving explains moving weights; weights alone are outliers.
+    char note[400];
+    if (last_change < options.noise_tolerance && weights_changed) {
+      std::snprintf(note, sizeof note,
+                    "the robust weights did not settle in %d rounds (points kept moving across the "
+                    "outlier threshold; last noise change %.2g): look for views of another target "
+                    "or a stage that had not settled",
+                    options.max_rounds, last_change);
+    } else {
+      std::snprintf(note, sizeof note,
+                    "the noise estimates did not settle in %d rounds (the %s still changed by "
+                    "%.2g): these data barely tell it from the other noise components; give it "
+                    "(--pixel-sigma or --repeatability-deg) or add views",
+                    options.max_rounds, last_changing.c_str(), last_change);
+    }
     bp->unsettled = note;
   }
   const auto t1 = std::chrono::steady_clock::now();

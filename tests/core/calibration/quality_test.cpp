@@ -226,3 +226,29 @@ TEST_CASE("a near-singular normal matrix is refused, its weak direction named in
                                              << ok.quality.weakest_direction);
   CHECK(ok.quality.status == omni::CalibrationQuality::Status::kPassed);
 }
+
+TEST_CASE("noise that has not settled is refused, naming the component and what to give") {
+  // Started at a third of the true repeatability, two rounds are not enough to reach it.
+  const omni::testkit::SyntheticRig rig = noisy_rig();
+  std::mt19937 rng(7);
+  const omni::InsideOutData data = inside_out(rig, rng);
+  omni::BundleOptions opt = fixed_harmonics();
+  opt.max_rounds = 2;
+  opt.keep_failed = true;
+  const omni::Calibration cal = omni::calibrate_bundle_inside_out(data, opt);
+  std::string reasons;
+  for (const std::string& r : cal.quality.reasons) reasons += r + "\n";
+  INFO("reasons: " << reasons);
+  REQUIRE(cal.quality.failed());
+  bool named = false;
+  for (const std::string& r : cal.quality.reasons) {
+    named = named || (r.find("noise estimates did not settle in 2 rounds") != std::string::npos &&
+                      r.find("repeatability") != std::string::npos &&
+                      r.find("--repeatability-deg") != std::string::npos);
+  }
+  CHECK(named);
+  // With the default rounds the same data settle (the first test of this file passes on them).
+  const omni::Calibration ok = omni::calibrate_bundle_inside_out(data, fixed_harmonics());
+  CHECK(ok.quality.status == omni::CalibrationQuality::Status::kPassed);
+  CHECK(ok.noise.rounds < omni::BundleOptions{}.max_rounds);
+}
