@@ -9,6 +9,7 @@
 #include "core/io/atomic_file.hpp"
 #include "core/vision/checkerboard_detect.hpp"
 #include "core/vision/circle_grid.hpp"
+#include "core/vision/dot_detector.hpp"
 #include "core/vision/image_file.hpp"
 
 namespace omni {
@@ -16,6 +17,26 @@ namespace {
 
 std::string size_text(unsigned w, unsigned h) {
   return std::to_string(w) + "x" + std::to_string(h) + " px";
+}
+
+// The dot target's dots the detector found, in W, with their centroids. The cue dots are left
+// out: they are larger, and a view's circle centres share one radius for the bias correction.
+// Fewer than 6 normal dots (calibrate_intrinsics' minimum) is "no board".
+void dot_target_view(const vpImage<unsigned char>& img, const DotTarget& target,
+                     IntrinsicsView* v) {
+  const vision::LocatedDots dots = vision::locate_dots(img, target);
+  v->points.clear();
+  for (size_t k = 0; k < dots.dot_index.size(); ++k) {
+    const int r = dots.dot_index[k] / target.cols, c = dots.dot_index[k] % target.cols;
+    if (target.is_cue(r, c)) continue;
+    v->points.push_back(target.dot_in_target(r, c));
+    v->pixels.push_back(dots.centroids_px[k]);
+  }
+  if (v->points.size() < 6) {
+    throw NotVisibleError("only " + std::to_string(v->points.size()) +
+                          " dots of the target besides the cue found, at least 6 are needed");
+  }
+  v->circle_radius_m = 0.5 * target.dot_diameter_m;
 }
 
 }  // namespace
@@ -129,6 +150,8 @@ ImageIntrinsics calibrate_intrinsics_from_images(const std::vector<std::string>&
     try {
       if (board.kind == vision::CalibrationBoard::Kind::kCheckerboard) {
         v.pixels = vision::detect_checkerboard_corners(img, board.checkerboard).corners_px;
+      } else if (board.kind == vision::CalibrationBoard::Kind::kDotTarget) {
+        dot_target_view(img, board.target, &v);
       } else {
         v.pixels = vision::detect_circle_grid(img, board.circles).centres_px;
         v.circle_radius_m = 0.5 * board.circles.diameter_m;

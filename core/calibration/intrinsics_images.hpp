@@ -4,7 +4,8 @@
 // Each file is read (header first), checked for size, decoded and searched for the board; a file
 // that is missing, not an image, corrupt, of another size than the others (or than the camera
 // XML), or shows no board is skipped with a reason, and the rest is calibrated
-// (calibrate_intrinsics). Circle grids are calibrated with the perspective-bias correction.
+// (calibrate_intrinsics). Circle grids and the dot target (its dots found by the dot-target
+// detector, the cue dots left out) are calibrated with the perspective-bias correction.
 #pragma once
 
 #include <cstddef>

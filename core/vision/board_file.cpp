@@ -1,7 +1,10 @@
 #include "core/vision/board_file.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
+
+#include "core/vision/target_file.hpp"
 
 namespace omni::vision {
 namespace {
@@ -40,11 +43,13 @@ nlohmann::json board_to_json(const Checkerboard& b) {
 }
 
 std::vector<Eigen::Vector3d> CalibrationBoard::points_in_board() const {
+  if (kind == Kind::kDotTarget) return target.dots_in_target();
   return kind == Kind::kCheckerboard ? checkerboard.corners_in_board() : circles.centres_in_board();
 }
 
 std::string CalibrationBoard::type_name() const {
   if (kind == Kind::kCheckerboard) return "checkerboard";
+  if (kind == Kind::kDotTarget) return "dot_target";
   return circles.layout == CircleGrid::Layout::kSymmetric ? "circles_symmetric"
                                                           : "circles_asymmetric";
 }
@@ -54,6 +59,12 @@ std::string CalibrationBoard::describe() const {
     return "checkerboard " + std::to_string(checkerboard.inner_cols) + "x" +
            std::to_string(checkerboard.inner_rows) + " inner corners, " +
            mm(checkerboard.square_m) + " mm squares";
+  }
+  if (kind == Kind::kDotTarget) {
+    return "dot target " + target.name + " " + std::to_string(target.rows) + " rows x " +
+           std::to_string(target.cols) + " cols, pitch " + mm(target.pitch_m) + " mm, dots " +
+           mm(target.dot_diameter_m) + " mm (" + std::to_string(target.cue_dots.size()) +
+           " cue dots of " + mm(target.cue_dot_diameter_m) + " mm not used)";
   }
   return std::string(circles.layout == CircleGrid::Layout::kSymmetric ? "symmetric"
                                                                       : "asymmetric") +
@@ -73,9 +84,26 @@ CalibrationBoard load_board(const std::string& path) {
     b.checkerboard = board_from_json(f, root, "");
     return b;
   }
+  if (type == "dot_target") {
+    // The layout is the target file's (one description of the printed target, the one the
+    // measuring faces read), found as a rig file finds its target: relative to this file.
+    b.kind = CalibrationBoard::Kind::kDotTarget;
+    b.target_file = f.string(root, "target");
+    if (b.target_file.empty()) f.fail("target", "expected the name of a target file");
+    std::filesystem::path p(b.target_file);
+    if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec)) {
+      f.fail("target", "the target file " + p.string() + " does not exist");
+    }
+    b.target_path = p.string();
+    b.target = load_target(b.target_path);
+    return b;
+  }
   if (type != "circles_symmetric" && type != "circles_asymmetric") {
     f.fail("type",
-           "expected \"checkerboard\", \"circles_symmetric\" or \"circles_asymmetric\", got \"" +
+           "expected \"checkerboard\", \"circles_symmetric\", \"circles_asymmetric\" or "
+           "\"dot_target\", got \"" +
                type + "\"");
   }
   b.kind = CalibrationBoard::Kind::kCircleGrid;
@@ -104,6 +132,8 @@ nlohmann::json board_file_json(const CalibrationBoard& b) {
       {"format", "omnimeter.board"}, {"version", 1}, {"name", b.name}, {"type", b.type_name()}};
   if (b.kind == CalibrationBoard::Kind::kCheckerboard) {
     j.update(board_to_json(b.checkerboard));
+  } else if (b.kind == CalibrationBoard::Kind::kDotTarget) {
+    j["target"] = b.target_file;
   } else {
     j["rows"] = b.circles.rows;
     j["cols"] = b.circles.cols;

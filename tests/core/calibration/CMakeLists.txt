@@ -25,3 +25,5 @@ omni_add_test(calibration_grid36_test SOURCES grid36_test.cpp
   LINK omni::calibration opencv_imgproc opencv_calib3d)
 omni_add_test(calibration_circle_bias_test SOURCES circle_bias_calibration_test.cpp
   LINK omni::calibration omni::sim)
+omni_add_test(calibration_dot_target_intrinsics_test SOURCES dot_target_intrinsics_test.cpp
+  LINK omni::calibration omni::sim)

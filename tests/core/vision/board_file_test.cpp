@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "core/common/error.hpp"
@@ -83,6 +84,38 @@ TEST_CASE("the example board files load with their layouts", "[files][board]") {
   }
 }
 
+TEST_CASE("a dot_target board reads its target file, relative to the board file",
+          "[files][board]") {
+  const CalibrationBoard d = load_board(share("boards/paper-7x7-target.json"));
+  CHECK(d.kind == CalibrationBoard::Kind::kDotTarget);
+  CHECK(d.type_name() == "dot_target");
+  CHECK(d.target_file == "../targets/paper-7x7.json");
+  CHECK(d.target.name == "paper-7x7");
+  CHECK(d.target.rows == 7);
+  CHECK(d.target.cue_dots.size() == 4);
+  const auto p = d.points_in_board();
+  REQUIRE(p.size() == 49);
+  CHECK(p[8].isApprox(Eigen::Vector3d(0.015, 0.015, 0)));
+  CHECK(d.describe() ==
+        "dot target paper-7x7 7 rows x 7 cols, pitch 15 mm, dots 6 mm (4 cue dots of 9 mm not "
+        "used)");
+  // A board file beside its own copy of the target: the name is resolved from the board file's
+  // folder, and written back as given (so it reads back from the same folder).
+  const std::string dir = tmp_path("dot");
+  std::filesystem::create_directories(dir);
+  io::write_file_atomic(dir + "/my-target.json", io::read_file(share("targets/paper-7x7.json")));
+  io::write_file_atomic(dir + "/b.json", R"({"format": "omnimeter.board", "version": 1,
+      "name": "mine", "type": "dot_target", "target": "my-target.json"})");
+  const CalibrationBoard mine = load_board(dir + "/b.json");
+  CHECK(mine.target_path == dir + "/my-target.json");
+  CHECK(mine.describe() == d.describe());
+  io::write_file_atomic(dir + "/rt.json", board_file_json(mine).dump(2));
+  const CalibrationBoard back = load_board(dir + "/rt.json");
+  std::filesystem::remove_all(dir);
+  CHECK(back.target_file == "my-target.json");
+  CHECK(board_file_json(back) == board_file_json(mine));
+}
+
 TEST_CASE("a bad board file names the file and the field", "[files][board]") {
   const std::vector<std::pair<std::string, std::string>> cases{
       {R"("type": "dots")", "bad.json: type: expected \"checkerboard\""},
@@ -102,6 +135,10 @@ TEST_CASE("a bad board file names the file and the field", "[files][board]") {
        "bad.json: margin_m: missing"},
       {R"("type": "checkerboard", "inner_cols": 1, "inner_rows": 6, "square_m": 0.02, "margin_m": 0)",
        "bad.json: inner_cols: expected at least 2"},
+      {R"("type": "dot_target")", "bad.json: target: missing"},
+      {R"("type": "dot_target", "target": "")", "bad.json: target: expected the name of a target"},
+      {R"("type": "dot_target", "target": "no-such-target.json")",
+       "bad.json: target: the target file "},
   };
   for (const auto& [body, message] : cases) {
     INFO(body);
