@@ -66,6 +66,25 @@ omni::Checkerboard board_of(const std::string& rig_path, const std::string& sequ
   return omni::sim::load_rig(rig_path).board;
 }
 
+// calibrate axes: the checkerboard of a board file (--board, printed: it overrides the sequence's)
+// or board_of. The outside-in detection finds checkerboards only, so another type is refused
+// naming the file and its type.
+omni::Checkerboard axes_board(const CalibrateArgs& a) {
+  if (a.board.empty()) return board_of(a.rig, a.sequences.front());
+  if (!a.rig.empty())
+    throw omni::InvalidArgument("calibrate axes: give --board or --rig, not both");
+  const omni::vision::CalibrationBoard b = omni::vision::load_board(a.board);
+  if (b.kind != omni::vision::CalibrationBoard::Kind::kCheckerboard) {
+    throw omni::InvalidArgument("--board " + a.board + ": a board of type \"" + b.type_name() +
+                                "\" (" + b.describe() +
+                                "); calibrate axes needs a checkerboard (the outside-in views "
+                                "find checkerboards only)");
+  }
+  std::printf("calibrate: board from --board %s (%s, not the sequence's)\n", a.board.c_str(),
+              b.describe().c_str());
+  return b.checkerboard;
+}
+
 void print_noise(const omni::Calibration& cal) {
   const omni::NoiseEstimates& n = cal.noise;
   if (n.pixel.empty()) return;
@@ -131,7 +150,7 @@ void print_quality(const omni::Calibration& cal) {
 int run_axes(const CalibrateArgs& a) {
   omni::SequenceCalibrationOptions opt;
   const omni::AxisMethod method = omni::axis_method_from_name(a.method);
-  if (method != omni::AxisMethod::kBundleInside) opt.board = board_of(a.rig, a.sequences.front());
+  if (method != omni::AxisMethod::kBundleInside) opt.board = axes_board(a);
   opt.bundle.pixel_sigma_px = a.pixel_sigma_px;
   if (a.repeatability_deg >= 0) {
     opt.bundle.pan_repeatability_rad = a.repeatability_deg * M_PI / 180.0;
@@ -214,6 +233,8 @@ void write_intrinsics_report(const std::string& path, const CalibrateArgs& a,
   nlohmann::json doc = omni::io::make_document("omnimeter.intrinsics_report", 1);
   doc["camera_xml"] = a.out;
   doc["board"] = omni::vision::board_file_json(board);
+  // The board file's "target" is relative to the board file, not to this report.
+  if (!board.target_path.empty()) doc["board"]["target_path"] = board.target_path;
   doc["image_width_px"] = run.width;
   doc["image_height_px"] = run.height;
   doc["rms_convention"] = "per point: sqrt(sum |e|^2 / N) over the N points (OpenCV, ViSP)";
@@ -371,6 +392,10 @@ omni::cli::Registrar reg{
       axes->add_option("--rig", args->rig,
                        "Rig file whose board to use instead of the one in the outside-in "
                        "sequence's rig copy (default: the sequence's)");
+      axes->add_option("--board", args->board,
+                       "Board file (omnimeter.board) of the checkerboard on the stage, instead "
+                       "of the sequence's rig copy's (printed when used; other types are "
+                       "refused)");
       axes->add_option("--pixel-sigma", args->pixel_sigma_px,
                        "Pixel noise sigma [px] (default: estimated from the residuals)");
       axes->add_option("--repeatability-deg", args->repeatability_deg,
@@ -401,8 +426,9 @@ omni::cli::Registrar reg{
                        "reason; no manifest, angles or camera XML needed)");
       intr->add_option("--sequence", args->sequence, "Sequence with board images");
       intr->add_option("--board", args->board,
-                       "Board file (omnimeter.board: checkerboard or circle grid; required with "
-                       "--images; with --sequence it replaces the rig's checkerboard)");
+                       "Board file (omnimeter.board: checkerboard, circle grid or dot_target; "
+                       "required with --images; with --sequence it replaces the rig's "
+                       "checkerboard)");
       intr->add_option("--camera-xml", args->camera_xml,
                        "With --images: a ViSP camera XML whose image size the images must have "
                        "(default: the most common size among them)");

@@ -35,3 +35,10 @@ set_tests_properties(cli_demo PROPERTIES TIMEOUT 300 LABELS "cli"
   ENVIRONMENT "OMNI_SHARE_DIR=${PROJECT_SOURCE_DIR}/share"
   PASS_REGULAR_EXPRESSION "mean \\|error\\|: seed's [0-9.]+ mm, ours"
   FAIL_REGULAR_EXPRESSION "incomplete result;no method gave a result;no seed gave a result")
+# Board files: the dot target as a board for calibrate intrinsics (within 3 sigma of the true
+# camera), calibrate axes --board (the same calibration as the sequence's board; a circle grid
+# refused, exit 2).
+add_test(NAME cli_board
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board_cli.sh $<TARGET_FILE:omnimeter>)
+set_tests_properties(cli_board PROPERTIES TIMEOUT 300 LABELS "cli"
+  ENVIRONMENT "OMNI_SHARE_DIR=${PROJECT_SOURCE_DIR}/share")
