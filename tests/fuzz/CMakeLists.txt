@@ -62,6 +62,7 @@ omni_add_fuzzer(ptu_reply SOURCES ptu_reply_fuzz.cpp LINK omni::drivers_protocol
 omni_add_fuzzer(pelco_frame SOURCES pelco_frame_fuzz.cpp LINK omni::drivers_protocol)
 omni_add_fuzzer(target_json SOURCES target_json_fuzz.cpp LINK omni::vision
   SEEDS ${share}/targets)
+omni_add_fuzzer(board_json SOURCES board_json_fuzz.cpp LINK omni::vision SEEDS ${share}/boards)
 omni_add_fuzzer(calibration_json SOURCES calibration_json_fuzz.cpp LINK omni::calibration
   PARSER_SOURCES core/calibration/calibration_file.cpp core/calibration/calibration.cpp
                  core/calibration/calibration_quality.cpp
