@@ -73,6 +73,13 @@ BundleProblem::BundleProblem(const TwoAxisModel& start)
       }()),
       model(start) {}
 
+BundleProblem::BundleProblem(const TwoAxisModel& start, const ReadingRange& readings,
+                             const BundleOptions& options)
+    : BundleProblem(start) {
+  range = readings;
+  add_model_blocks(options);
+}
+
 void BundleProblem::add_model_blocks(const BundleOptions& options) {
   ModelBlocks* b = &model;
   std::array<bool, Calibration::kNumParameters>& est = estimated;
@@ -696,6 +703,17 @@ void finish_calibration(BundleProblem* bp, const std::vector<std::array<double, 
     }
     throw CalibrationError(msg);
   }
+}
+
+Calibration solve_bundle(BundleProblem* bp,
+                         const std::vector<const std::vector<std::array<double, 2>>*>& corrections,
+                         const BundleOptions& options, const char* method, BundleReport* report) {
+  Calibration out;
+  solve_robust(bp, options, &out, report);
+  std::vector<std::array<double, 2>> all;
+  for (const auto* c : corrections) all.insert(all.end(), c->begin(), c->end());
+  finish_calibration(bp, all, options, method, &out, report);
+  return out;
 }
 
 }  // namespace omni::detail

@@ -85,29 +85,33 @@ struct PointSet {
   }
 };
 
-/// Outside-in: aux camera c sees the board at view (step) i. Blocks: a1, a2, s1, h1, s2, h2,
-/// correction, cam_from_ref, ref_from_board (36 values).
-struct OutsideViewTransform {
-  static constexpr int kNumValues = 36;
+/// A view's stage readings: the transforms below start their blocks with the model's six and the
+/// view's correction, which give ref_from_cam at these readings.
+struct ViewReadings {
   double pan_reading, tilt_reading;
   template <typename T>
+  Rigid3<T> ref_from_cam(T const* const* p) const {
+    return ref_from_cam_blocks(p[0], p[1], p[2], p[3], p[4], p[5], pan_reading, tilt_reading, p[6]);
+  }
+};
+
+/// Outside-in: aux camera c sees the board at view (step) i. Blocks: a1, a2, s1, h1, s2, h2,
+/// correction, cam_from_ref, ref_from_board (36 values).
+struct OutsideViewTransform : ViewReadings {
+  static constexpr int kNumValues = 36;
+  template <typename T>
   Rigid3<T> operator()(T const* const* p) const {
-    const Rigid3<T> m =
-        ref_from_cam_blocks(p[0], p[1], p[2], p[3], p[4], p[5], pan_reading, tilt_reading, p[6]);
-    return pose_transform(p[7]) * m * pose_transform(p[8]);
+    return pose_transform(p[7]) * ref_from_cam(p) * pose_transform(p[8]);
   }
 };
 
 /// Inside-out: the main camera sees static target j at view i. Blocks: a1, a2, s1, h1, s2, h2,
 /// correction, ref_from_target (32 values).
-struct InsideViewTransform {
+struct InsideViewTransform : ViewReadings {
   static constexpr int kNumValues = 32;
-  double pan_reading, tilt_reading;
   template <typename T>
   Rigid3<T> operator()(T const* const* p) const {
-    const Rigid3<T> m =
-        ref_from_cam_blocks(p[0], p[1], p[2], p[3], p[4], p[5], pan_reading, tilt_reading, p[6]);
-    return m.inverse() * pose_transform(p[7]);
+    return ref_from_cam(p).inverse() * pose_transform(p[7]);
   }
 };
 
@@ -262,6 +266,9 @@ struct DataSet {
 /// Not movable: Ceres holds pointers into it.
 struct BundleProblem {
   explicit BundleProblem(const TwoAxisModel& start);
+  /// Started from `start` over the readings `range` of every data set to be added, with the
+  /// model's blocks added (add_model_blocks).
+  BundleProblem(const TwoAxisModel& start, const ReadingRange& range, const BundleOptions& options);
   BundleProblem(const BundleProblem&) = delete;
   BundleProblem& operator=(const BundleProblem&) = delete;
 
@@ -337,6 +344,8 @@ OutsideInStart outside_in_start(const OutsideInData& data, const BundleOptions& 
 /// `start.paper.model` or near it (the aux extrinsics are the paper method's, in its R).
 void add_outside_in(BundleProblem* bp, const OutsideInData& data, const OutsideInStart& start,
                     const BundleOptions& options, int first_camera, OutsideInBlocks* nb);
+/// The report's outside-in poses (aux extrinsics, board mount) from the solved blocks.
+void report_poses(const OutsideInBlocks& nb, BundleReport* report);
 
 // --- inside-out layout --------------------------------------------------------------------
 
@@ -360,6 +369,8 @@ InsideOutStart inside_out_start(const InsideOutData& data);
 /// statistics); the target poses start from bp's current model and `start`'s first view of each.
 void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOutStart& start,
                     const BundleOptions& options, int camera, InsideOutBlocks* nb);
+/// The report's inside-out poses (static targets) from the solved blocks.
+void report_poses(const InsideOutBlocks& nb, BundleReport* report);
 
 // --- solving ------------------------------------------------------------------------------
 
@@ -389,5 +400,26 @@ void assess_quality(Calibration* cal, double sigma_inflation, const std::string&
 void finish_calibration(BundleProblem* bp, const std::vector<std::array<double, 2>>& corrections,
                         const BundleOptions& options, const char* method, Calibration* out,
                         BundleReport* report);
+
+/// solve_robust, then finish_calibration: the calibration of a problem every data set was added
+/// to; `corrections` are the data sets' correction blocks, read (concatenated in this order)
+/// after the solve.
+Calibration solve_bundle(BundleProblem* bp,
+                         const std::vector<const std::vector<std::array<double, 2>>*>& corrections,
+                         const BundleOptions& options, const char* method, BundleReport* report);
+
+/// A bundle of one layout alone: `add(&bp, &nb)` adds the layout's residuals to a problem started
+/// from `start` over `range`; then solve_bundle (`method`) and the layout's poses in the report.
+template <class Blocks, class Add>
+Calibration solve_layout(const TwoAxisModel& start, const ReadingRange& range,
+                         const BundleOptions& options, const char* method, BundleReport* report,
+                         const Add& add) {
+  BundleProblem bp(start, range, options);
+  Blocks nb;
+  add(&bp, &nb);
+  Calibration out = solve_bundle(&bp, {&nb.corrections}, options, method, report);
+  report_poses(nb, report);
+  return out;
+}
 
 }  // namespace omni::detail

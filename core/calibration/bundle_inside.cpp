@@ -208,6 +208,13 @@ void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOu
   }
 }
 
+void report_poses(const InsideOutBlocks& nb, BundleReport* report) {
+  if (!report) return;
+  report->ref_from_target.clear();
+  for (const auto& t : nb.ref_from_target)
+    report->ref_from_target.push_back(pose_from_parameters(t.data()));
+}
+
 }  // namespace detail
 
 Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleOptions& options,
@@ -219,21 +226,11 @@ Calibration calibrate_bundle_inside_out(const InsideOutData& data, const BundleO
                                   range.tilt_span_rad(), options);
   // Per-view PnP (initialisation of the axes and the target poses).
   const detail::InsideOutStart start = detail::inside_out_start(data);
-  detail::BundleProblem bp(initial ? *initial : initial_from_screws(data, start.cam_from_target));
-  bp.range = range;
-  bp.add_model_blocks(options);
-  detail::InsideOutBlocks nb;
-  detail::add_inside_out(&bp, data, start, options, 0, &nb);
-
-  Calibration out;
-  detail::solve_robust(&bp, options, &out, report);
-  detail::finish_calibration(&bp, nb.corrections, options, "bundle_inside", &out, report);
-  if (report) {
-    report->ref_from_target.clear();
-    for (const auto& t : nb.ref_from_target)
-      report->ref_from_target.push_back(pose_from_parameters(t.data()));
-  }
-  return out;
+  return detail::solve_layout<detail::InsideOutBlocks>(
+      initial ? *initial : initial_from_screws(data, start.cam_from_target), range, options,
+      "bundle_inside", report, [&](detail::BundleProblem* bp, detail::InsideOutBlocks* nb) {
+        detail::add_inside_out(bp, data, start, options, 0, nb);
+      });
 }
 
 }  // namespace omni

@@ -20,29 +20,17 @@ Calibration calibrate_bundle_joint(const OutsideInData& outside, const InsideOut
   // close enough; the inside-out screw axes would give no aux extrinsics).
   const detail::OutsideInStart out_start = detail::outside_in_start(outside, options);
   const detail::InsideOutStart in_start = detail::inside_out_start(inside);
-  detail::BundleProblem bp(out_start.paper.model);
-  bp.range = range;
-  bp.add_model_blocks(options);
+  detail::BundleProblem bp(out_start.paper.model, range, options);
   detail::OutsideInBlocks ob;
   detail::add_outside_in(&bp, outside, out_start, options, 0, &ob);
   detail::InsideOutBlocks ib;
   detail::add_inside_out(&bp, inside, in_start, options,
                          static_cast<int>(outside.aux_cameras.size()), &ib);
 
-  Calibration out;
-  detail::solve_robust(&bp, options, &out, report);
-  std::vector<std::array<double, 2>> corrections = ob.corrections;
-  corrections.insert(corrections.end(), ib.corrections.begin(), ib.corrections.end());
-  detail::finish_calibration(&bp, corrections, options, "bundle_joint", &out, report);
-  if (report) {
-    report->cam_from_ref.clear();
-    for (const auto& c : ob.cam_from_ref)
-      report->cam_from_ref.push_back(pose_from_parameters(c.data()));
-    report->ref_from_board = pose_from_parameters(ob.ref_from_board.data());
-    report->ref_from_target.clear();
-    for (const auto& t : ib.ref_from_target)
-      report->ref_from_target.push_back(pose_from_parameters(t.data()));
-  }
+  Calibration out = detail::solve_bundle(&bp, {&ob.corrections, &ib.corrections}, options,
+                                         "bundle_joint", report);
+  detail::report_poses(ob, report);
+  detail::report_poses(ib, report);
   return out;
 }
 

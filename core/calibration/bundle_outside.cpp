@@ -129,6 +129,14 @@ void add_outside_in(BundleProblem* bp, const OutsideInData& data, const OutsideI
   }
 }
 
+void report_poses(const OutsideInBlocks& nb, BundleReport* report) {
+  if (!report) return;
+  report->cam_from_ref.clear();
+  for (const auto& c : nb.cam_from_ref)
+    report->cam_from_ref.push_back(pose_from_parameters(c.data()));
+  report->ref_from_board = pose_from_parameters(nb.ref_from_board.data());
+}
+
 }  // namespace detail
 
 Calibration calibrate_bundle_outside_in(const OutsideInData& data, const BundleOptions& options,
@@ -140,22 +148,11 @@ Calibration calibrate_bundle_outside_in(const OutsideInData& data, const BundleO
   detail::check_observable_ranges("outside-in bundle calibration", steps, range.pan_span_rad(),
                                   range.tilt_span_rad(), options);
   const detail::OutsideInStart start = detail::outside_in_start(data, options);
-  detail::BundleProblem bp(start.paper.model);
-  bp.range = range;
-  bp.add_model_blocks(options);
-  detail::OutsideInBlocks nb;
-  detail::add_outside_in(&bp, data, start, options, 0, &nb);
-
-  Calibration out;
-  detail::solve_robust(&bp, options, &out, report);
-  detail::finish_calibration(&bp, nb.corrections, options, "bundle_outside", &out, report);
-  if (report) {
-    report->cam_from_ref.clear();
-    for (const auto& c : nb.cam_from_ref)
-      report->cam_from_ref.push_back(pose_from_parameters(c.data()));
-    report->ref_from_board = pose_from_parameters(nb.ref_from_board.data());
-  }
-  return out;
+  return detail::solve_layout<detail::OutsideInBlocks>(
+      start.paper.model, range, options, "bundle_outside", report,
+      [&](detail::BundleProblem* bp, detail::OutsideInBlocks* nb) {
+        detail::add_outside_in(bp, data, start, options, 0, nb);
+      });
 }
 
 }  // namespace omni
