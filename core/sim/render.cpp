@@ -183,16 +183,27 @@ struct Canvas {
 // coverage `alpha` and grey `colour`; and a conservative distance [m] from (bx, by) to the nearest
 // edge of the pattern or outline (used to fill whole tiles that no edge crosses).
 
-struct DotShader {
-  const DotTarget& t;
+// What the board shaders (dots, checkerboard) share: the board's outline on the plane and the
+// image's black and white.
+struct BoardShader {
   const PlaneMap& map;
   Rect board;
   double near;
   const ImageFormation& f;
-  bool shade(int u, int v, double bx, double by, double& alpha, double& colour) const {
+  // The outline's coverage of pixel (u, v) into `alpha`; false where the pixel is off the board.
+  bool cover(int u, int v, double bx, double by, double& alpha) const {
     if (board.inside(bx, by) < -near) return false;
     alpha = board.cover(map, u, v, bx, by, near);
-    if (alpha <= 0.0) return false;
+    return !(alpha <= 0.0);
+  }
+  // The grey of a pixel whose pattern coverage is `dark` (0: white, 1: black).
+  double grey(double dark) const { return f.white - (f.white - f.black) * dark; }
+};
+
+struct DotShader : BoardShader {
+  const DotTarget& t;
+  bool shade(int u, int v, double bx, double by, double& alpha, double& colour) const {
+    if (!cover(u, v, bx, by, alpha)) return false;
     const int c = std::clamp(static_cast<int>(std::lround(bx / t.pitch_m)), 0, t.cols - 1);
     const int r = std::clamp(static_cast<int>(std::lround(by / t.pitch_m)), 0, t.rows - 1);
     const double ex = bx - c * t.pitch_m;
@@ -208,7 +219,7 @@ struct DotShader {
         dark = d > 0.0 ? 1.0 : 0.0;
       }
     }
-    colour = f.white - (f.white - f.black) * dark;
+    colour = grey(dark);
     return true;
   }
   double edge_distance(double bx, double by) const {
@@ -229,16 +240,10 @@ bool is_black_square(const Checkerboard& cb, int ix, int iy) {
   return ((ix + iy) & 1) == 0;
 }
 
-struct CheckerShader {
+struct CheckerShader : BoardShader {
   const Checkerboard& cb;
-  const PlaneMap& map;
-  Rect board;
-  double near;
-  const ImageFormation& f;
   bool shade(int u, int v, double bx, double by, double& alpha, double& colour) const {
-    if (board.inside(bx, by) < -near) return false;
-    alpha = board.cover(map, u, v, bx, by, near);
-    if (alpha <= 0.0) return false;
+    if (!cover(u, v, bx, by, alpha)) return false;
     const double s = cb.square_m;
     const int ix = static_cast<int>(std::floor(bx / s));
     const int iy = static_cast<int>(std::floor(by / s));
@@ -261,7 +266,7 @@ struct CheckerShader {
                         (1.0 - cx) * cy * is_black_square(cb, nx, iy) +
                         cx * (1.0 - cy) * is_black_square(cb, ix, ny) +
                         (1.0 - cx) * (1.0 - cy) * is_black_square(cb, nx, ny);
-    colour = f.white - (f.white - f.black) * dark;
+    colour = grey(dark);
     return true;
   }
   double edge_distance(double bx, double by) const {
@@ -485,9 +490,9 @@ vpImage<unsigned char> render(const camera::Intrinsicsd& cam, unsigned width, un
       // Anti-aliasing reach: a pixel footprint's half-diagonal in object metres, with margin.
       const double near = std::isfinite(reach[i]) ? 1.5 * reach[i] : 1e9;
       if (const auto* t = std::get_if<DotTarget>(&obj.pattern)) {
-        paint(DotShader{*t, map, rect, near, formation}, map, boxes[i], near, canvas);
+        paint(DotShader{{map, rect, near, formation}, *t}, map, boxes[i], near, canvas);
       } else if (const auto* c = std::get_if<Checkerboard>(&obj.pattern)) {
-        paint(CheckerShader{*c, map, rect, near, formation}, map, boxes[i], near, canvas);
+        paint(CheckerShader{{map, rect, near, formation}, *c}, map, boxes[i], near, canvas);
       } else {
         paint(PatchShader{std::get<FlatPatch>(obj.pattern), map, rect, near}, map, boxes[i], near,
               canvas);
