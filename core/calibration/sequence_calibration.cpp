@@ -49,6 +49,24 @@ void skip(SequenceCalibrationReport* r, const io::SequenceFrame& f, const std::s
   if (r) r->skipped.push_back(f.image + ": " + why);
 }
 
+// Runs `detect` on the frames two at a time (each frame is independent) and hands each result to
+// `use` in the frames' order, then reports progress.
+template <class Detect, class Use>
+void detect_in_pairs(const std::vector<const io::SequenceFrame*>& frames, const Detect& detect,
+                     const Use& use, const std::function<void(size_t, size_t)>& progress) {
+  using Detected = decltype(detect(*frames.front()));
+  for (size_t b = 0; b < frames.size(); b += 2) {
+    std::future<Detected> second;
+    if (b + 1 < frames.size()) second = std::async(std::launch::async, detect, *frames[b + 1]);
+    std::vector<Detected> got{detect(*frames[b])};
+    if (second.valid()) got.push_back(second.get());
+    for (size_t i = 0; i < got.size(); ++i) {
+      use(*frames[b + i], got[i]);
+      if (progress) progress(b + i + 1, frames.size());
+    }
+  }
+}
+
 }  // namespace
 
 Checkerboard sequence_board(const std::string& dir) {
@@ -165,27 +183,21 @@ OutsideInData outside_in_from_sequence(const std::string& dir, const Checkerboar
     const bool link = f.tag == "link" && (f.camera == "main" || f.camera == "aux1");
     if (sweep || link) frames.push_back(&f);
   }
-  for (size_t b = 0; b < frames.size(); b += 2) {
-    std::future<Detected> second;
-    if (b + 1 < frames.size()) second = std::async(std::launch::async, detect, *frames[b + 1]);
-    std::vector<Detected> got{detect(*frames[b])};
-    if (second.valid()) got.push_back(second.get());
-    for (size_t i = 0; i < got.size(); ++i) {
-      const io::SequenceFrame& f = *frames[b + i];
-      Detected& r = got[i];
-      if (!r.ok) {
-        skip(report, f, r.why);
-      } else if (f.tag == "link") {
-        (f.camera == "main" ? link_main_ids : link_aux_ids) = r.link.dot_index;
-        (f.camera == "main" ? link_main_px : link_aux_px) = r.link.centres_px;
-        if (report) report->frames_used++;
-      } else {
-        d.views.push_back(std::move(r.view));
-        if (report) report->frames_used++;
-      }
-      if (progress) progress(b + i + 1, frames.size());
-    }
-  }
+  detect_in_pairs(
+      frames, detect,
+      [&](const io::SequenceFrame& f, Detected& r) {
+        if (!r.ok) {
+          skip(report, f, r.why);
+        } else if (f.tag == "link") {
+          (f.camera == "main" ? link_main_ids : link_aux_ids) = r.link.dot_index;
+          (f.camera == "main" ? link_main_px : link_aux_px) = r.link.centres_px;
+          if (report) report->frames_used++;
+        } else {
+          d.views.push_back(std::move(r.view));
+          if (report) report->frames_used++;
+        }
+      },
+      progress);
   // The link points: dots seen by both cameras.
   const std::vector<Eigen::Vector3d> dots = l.target.dots_in_target();
   std::map<int, Eigen::Vector2d> aux_by_id;
@@ -239,21 +251,16 @@ InsideOutData inside_out_from_sequence(const std::string& dir, SequenceCalibrati
   };
   std::vector<AssociationFrame> seen;
   // Detection two frames at a time (independent frames), results in manifest order.
-  for (size_t b = 0; b < frames.size(); b += 2) {
-    std::future<Detected> second;
-    if (b + 1 < frames.size()) second = std::async(std::launch::async, detect, *frames[b + 1]);
-    std::vector<Detected> got{detect(*frames[b])};
-    if (second.valid()) got.push_back(second.get());
-    for (size_t i = 0; i < got.size(); ++i) {
-      const io::SequenceFrame& f = *frames[b + i];
-      if (got[i].obs.empty()) {
-        skip(report, f, got[i].why);
-      } else {
-        seen.push_back({f.image, f.pan_reading_rad, f.tilt_reading_rad, std::move(got[i].obs)});
-      }
-      if (progress) progress(b + i + 1, frames.size());
-    }
-  }
+  detect_in_pairs(
+      frames, detect,
+      [&](const io::SequenceFrame& f, Detected& r) {
+        if (r.obs.empty()) {
+          skip(report, f, r.why);
+        } else {
+          seen.push_back({f.image, f.pan_reading_rad, f.tilt_reading_rad, std::move(r.obs)});
+        }
+      },
+      progress);
   const TargetAssociation assoc = associate_targets(seen, l.target);
   d.targets.assign(static_cast<size_t>(assoc.targets), dots);
   for (size_t k = 0; k < seen.size(); ++k) {
