@@ -113,6 +113,27 @@ class PathSax {
   std::vector<Open> open_;
 };
 
+// The value at the dotted path `key` below `node`, or null when a part is missing; then
+// `*missing_end` is the length of the key up to the end of the first missing part (the field a
+// message names).
+const nlohmann::json* find_dotted(const nlohmann::json& node, const std::string& key,
+                                  size_t* missing_end) {
+  const nlohmann::json* cur = &node;
+  size_t start = 0;
+  while (true) {
+    const size_t dot = key.find('.', start);
+    const std::string part =
+        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!cur->is_object() || !cur->contains(part)) {
+      *missing_end = dot == std::string::npos ? key.size() : dot;
+      return nullptr;
+    }
+    cur = &(*cur)[part];
+    if (dot == std::string::npos) return cur;
+    start = dot + 1;
+  }
+}
+
 }  // namespace
 
 nlohmann::json parse_json(const std::string& name, const std::string& text) {
@@ -160,34 +181,16 @@ void JsonFile::fail(const std::string& field, const std::string& what) const {
 }
 
 bool JsonFile::has(const nlohmann::json& node, const std::string& key) const {
-  const nlohmann::json* cur = &node;
-  size_t start = 0;
-  while (true) {
-    const size_t dot = key.find('.', start);
-    const std::string part =
-        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!cur->is_object() || !cur->contains(part)) return false;
-    cur = &(*cur)[part];
-    if (dot == std::string::npos) return true;
-    start = dot + 1;
-  }
+  size_t missing_end = 0;
+  return find_dotted(node, key, &missing_end) != nullptr;
 }
 
 const nlohmann::json& JsonFile::at(const nlohmann::json& node, const std::string& key,
                                    const std::string& where) const {
-  const nlohmann::json* cur = &node;
-  size_t start = 0;
-  while (true) {
-    const size_t dot = key.find('.', start);
-    const std::string part =
-        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!cur->is_object() || !cur->contains(part)) {
-      fail(join(where, key.substr(0, dot == std::string::npos ? key.size() : dot)), "missing");
-    }
-    cur = &(*cur)[part];
-    if (dot == std::string::npos) return *cur;
-    start = dot + 1;
-  }
+  size_t missing_end = 0;
+  const nlohmann::json* v = find_dotted(node, key, &missing_end);
+  if (!v) fail(join(where, key.substr(0, missing_end)), "missing");
+  return *v;
 }
 
 double JsonFile::number(const nlohmann::json& node, const std::string& key,
