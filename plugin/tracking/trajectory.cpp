@@ -5,6 +5,7 @@
 
 #include "core/common/error.hpp"
 #include "core/io/json_file.hpp"
+#include "core/sim/experiment_plan.hpp"
 
 namespace omni::tracking {
 
@@ -98,13 +99,7 @@ Eigen::Matrix3d Trajectory::attitude_facing(const Eigen::Vector3d& centre) const
   Eigen::Vector3d z = centre;
   z.y() = 0.0;
   if (z.norm() < 1e-9) z = Eigen::Vector3d::UnitZ();
-  z.normalize();
-  const Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z).normalized();
-  Eigen::Matrix3d r;
-  r.col(0) = x;
-  r.col(1) = z.cross(x);
-  r.col(2) = z;
-  return r;
+  return sim::facing_rotation(z);
 }
 
 Rigid3d Trajectory::ref_from_target(double t_s, const Eigen::Vector3d& centre_in_target) const {
