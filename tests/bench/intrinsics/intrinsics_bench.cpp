@@ -52,6 +52,7 @@
 #include "core/vision/circle_grid.hpp"
 #include "core/vision/visp_camera.hpp"
 #include "tests/bench/bench_main.hpp"
+#include "tests/core/vision/fixtures.hpp"
 
 using namespace omni;
 
@@ -65,17 +66,7 @@ double since(Clock::time_point t0) {
 constexpr unsigned kWidth = 640, kHeight = 480;
 constexpr int kViews = 10;
 
-DotTarget plain_grid() {
-  DotTarget t;
-  t.rows = 7;
-  t.cols = 9;
-  t.pitch_m = 0.02;
-  t.dot_diameter_m = 0.012;
-  t.cue_dots.clear();
-  t.cue_dot_diameter_m = t.dot_diameter_m;
-  t.margin_m = 0.02;
-  return t;
-}
+using test::plain_grid;
 
 // The five compared parameters of one calibration.
 struct Estimate {

@@ -26,6 +26,7 @@
 #include "core/vision/dot_detector.hpp"
 #include "core/vision/dot_tracker.hpp"
 #include "tests/bench/bench_main.hpp"
+#include "tests/core/vision/fixtures.hpp"
 
 using namespace omni;
 using namespace omni::vision;
@@ -51,27 +52,17 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-camera::Intrinsicsd paper_camera() {
-  return camera::Intrinsicsd{7272.7, 7272.7, 1299.3, 969.6, 0.08, -0.0799};
-}
+using test::paper_camera;
 
 Rigid3d random_view(const DotTarget& t, std::mt19937_64& rng, double z_m) {
   std::uniform_real_distribution<double> u(-1, 1);
-  const Eigen::Vector3d centre((t.cols - 1) * t.pitch_m / 2, (t.rows - 1) * t.pitch_m / 2, 0);
   const double tilt = 0.5 * std::abs(u(rng));  // up to ≈ 29°
   const double axis = M_PI * u(rng);
   const double spin = M_PI * u(rng);
-  const Eigen::Matrix3d r =
-      Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(axis), std::sin(axis), 0))
-          .toRotationMatrix() *
-      Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  Rigid3d T = Rigid3d::Identity();
-  T.linear() = r;
-  // Anywhere in the central 60 % of the field.
-  T.translation() =
-      Eigen::Vector3d(0.6 * 0.178 * z_m * u(rng) * 0.5, 0.6 * 0.134 * z_m * u(rng) * 0.5, z_m) -
-      r * centre;
-  return T;
+  // Anywhere in the central 60 % of the field (the offsets drawn in one call's arguments, as
+  // they always were, so that the draws keep their order).
+  return test::view(t, z_m, tilt, axis, spin, 0.6 * 0.178 * z_m * u(rng) * 0.5,
+                    0.6 * 0.134 * z_m * u(rng) * 0.5);
 }
 
 }  // namespace

@@ -12,23 +12,13 @@
 #include "core/sim/render.hpp"
 #include "core/vision/circle_bias.hpp"
 #include "core/vision/circle_grid.hpp"
+#include "tests/core/vision/fixtures.hpp"
 
 using namespace omni;
 
 namespace {
 
-// A 7×9 grid of 12 mm dots at 20 mm pitch, drawn without a cue.
-DotTarget plain_grid() {
-  DotTarget t;
-  t.rows = 7;
-  t.cols = 9;
-  t.pitch_m = 0.02;
-  t.dot_diameter_m = 0.012;
-  t.cue_dots.clear();
-  t.cue_dot_diameter_m = t.dot_diameter_m;
-  t.margin_m = 0.02;
-  return t;
-}
+using test::plain_grid;
 
 // The circle grid the detector is given for a dot target.
 vision::CircleGrid circle_grid_of(const DotTarget& target) {

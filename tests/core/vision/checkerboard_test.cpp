@@ -22,19 +22,6 @@ double cpu_ms() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-Rigid3d board_view(const Checkerboard& b, double z, double tilt, double axis, double spin) {
-  const Eigen::Vector3d centre(0.5 * (b.inner_cols - 1) * b.square_m,
-                               0.5 * (b.inner_rows - 1) * b.square_m, 0);
-  const Eigen::Matrix3d r =
-      Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(axis), std::sin(axis), 0))
-          .toRotationMatrix() *
-      Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  Rigid3d T = Rigid3d::Identity();
-  T.linear() = r;
-  T.translation() = Eigen::Vector3d(0, 0, z) - r * centre;
-  return T;
-}
-
 double corner_rms(const BoardObservation& o, const camera::Intrinsicsd& cam, const Checkerboard& b,
                   const Rigid3d& T, double& worst) {
   const auto X = b.corners_in_board();
@@ -62,7 +49,7 @@ TEST_CASE("checkerboard corners ordered and sub-pixel, board pose close to truth
   uint64_t seed = 1;
   for (const auto& cs : cases) {
     INFO("z " << cs.z << " tilt " << cs.tilt << " spin " << cs.spin);
-    const Rigid3d T = board_view(b, cs.z, cs.tilt * d2r, cs.axis * d2r, cs.spin * d2r);
+    const Rigid3d T = test::view(b, cs.z, cs.tilt * d2r, cs.axis * d2r, cs.spin * d2r);
     const auto img = sim::render(cam, test::kPaperWidth, test::kPaperHeight, {{T, b}}, {}, ++seed);
     const double t0 = cpu_ms();
     const BoardObservation o = detect_checkerboard(img, cam, b);
@@ -85,12 +72,12 @@ TEST_CASE("checkerboard corners ordered and sub-pixel, board pose close to truth
 TEST_CASE("checkerboard fast path from the previous corners", "[board][fast]") {
   const auto cam = test::paper_camera();
   const Checkerboard b;
-  const Rigid3d T0 = board_view(b, 1.0, 0.5, 0.3, 0.1);
+  const Rigid3d T0 = test::view(b, 1.0, 0.5, 0.3, 0.1);
   const auto img0 = sim::render(cam, test::kPaperWidth, test::kPaperHeight, {{T0, b}}, {}, 3);
   const BoardObservation o0 = detect_checkerboard(img0, cam, b);
   CHECK_FALSE(o0.fast_path);
   // 1° turn: corners move by up to ~15 px, well within a third of a 180 px square.
-  const Rigid3d T1 = board_view(b, 1.0, 0.5, 0.3, 0.1 + 0.0175);
+  const Rigid3d T1 = test::view(b, 1.0, 0.5, 0.3, 0.1 + 0.0175);
   const auto img1 = sim::render(cam, test::kPaperWidth, test::kPaperHeight, {{T1, b}}, {}, 4);
   const double t0 = cpu_ms();
   const BoardObservation o1 = detect_checkerboard(img1, cam, b, {}, &o0.corners_px);
@@ -101,7 +88,7 @@ TEST_CASE("checkerboard fast path from the previous corners", "[board][fast]") {
   CHECK(corner_rms(o1, cam, b, T1, worst) < 0.1);
   CHECK(worst < 0.5);
   // A large jump: the fast path refuses and the cold search answers.
-  const Rigid3d T2 = board_view(b, 1.2, 0.2, 1.3, 1.0);
+  const Rigid3d T2 = test::view(b, 1.2, 0.2, 1.3, 1.0);
   const auto img2 = sim::render(cam, test::kPaperWidth, test::kPaperHeight, {{T2, b}}, {}, 5);
   const BoardObservation o2 = detect_checkerboard(img2, cam, b, {}, &o1.corners_px);
   CHECK_FALSE(o2.fast_path);

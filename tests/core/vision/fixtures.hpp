@@ -1,4 +1,5 @@
-// Shared helpers for the vision tests: the reference rig's main camera, poses, renders.
+// Shared helpers for the vision tests and benches: the reference rig's main camera, targets,
+// poses.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -7,6 +8,7 @@
 #include "core/camera/intrinsics.hpp"
 #include "core/geometry/rigid.hpp"
 #include "core/sim/render.hpp"
+#include "core/vision/checkerboard.hpp"
 #include "core/vision/target.hpp"
 
 namespace omni::test {
@@ -24,12 +26,25 @@ inline camera::Intrinsicsd wide_camera() {
   return camera::Intrinsicsd{2727.3, 2727.3, 1297.1, 973.4, 0.05, -0.0499};
 }
 
-/// Target pose looking at the target's centre from `z_m`, tilted by `tilt_rad` about an axis in
-/// the target plane at `axis_angle_rad` from its x axis, rotated in-plane by `spin_rad` (about
-/// the target normal, through its centre), the centre shifted by (x_m, y_m) in the camera frame.
-inline Rigid3d view(const DotTarget& t, double z_m, double tilt_rad, double axis_angle_rad,
-                    double spin_rad, double x_m = 0, double y_m = 0) {
-  const Eigen::Vector3d centre((t.cols - 1) * t.pitch_m / 2, (t.rows - 1) * t.pitch_m / 2, 0);
+/// A 7×9 grid of 12 mm dots at 20 mm pitch, drawn without a cue (what a circle-grid
+/// calibration sees).
+inline DotTarget plain_grid() {
+  DotTarget t;
+  t.rows = 7;
+  t.cols = 9;
+  t.pitch_m = 0.02;
+  t.dot_diameter_m = 0.012;
+  t.cue_dots.clear();
+  t.cue_dot_diameter_m = t.dot_diameter_m;
+  t.margin_m = 0.02;
+  return t;
+}
+
+/// Pose of a plane whose point `centre` (in the plane's frame, z = 0) the camera sees at
+/// (x_m, y_m, z_m), tilted by `tilt_rad` about an axis in the plane at `axis_angle_rad` from its
+/// x axis and rotated in-plane by `spin_rad` (about the plane's normal, through `centre`).
+inline Rigid3d plane_view(const Eigen::Vector3d& centre, double z_m, double tilt_rad,
+                          double axis_angle_rad, double spin_rad, double x_m = 0, double y_m = 0) {
   const Eigen::Vector3d axis(std::cos(axis_angle_rad), std::sin(axis_angle_rad), 0);
   const Eigen::Matrix3d r =
       Eigen::AngleAxisd(tilt_rad, axis).toRotationMatrix() *
@@ -38,6 +53,21 @@ inline Rigid3d view(const DotTarget& t, double z_m, double tilt_rad, double axis
   cam_from_target.linear() = r;
   cam_from_target.translation() = Eigen::Vector3d(x_m, y_m, z_m) - r * centre;
   return cam_from_target;
+}
+
+/// Target pose looking at the target's centre from `z_m` (plane_view of its centre).
+inline Rigid3d view(const DotTarget& t, double z_m, double tilt_rad, double axis_angle_rad,
+                    double spin_rad, double x_m = 0, double y_m = 0) {
+  const Eigen::Vector3d centre((t.cols - 1) * t.pitch_m / 2, (t.rows - 1) * t.pitch_m / 2, 0);
+  return plane_view(centre, z_m, tilt_rad, axis_angle_rad, spin_rad, x_m, y_m);
+}
+
+/// Board pose looking at the centre of the board's inner corners from `z_m` (plane_view).
+inline Rigid3d view(const Checkerboard& b, double z_m, double tilt_rad, double axis_angle_rad,
+                    double spin_rad) {
+  const Eigen::Vector3d centre(0.5 * (b.inner_cols - 1) * b.square_m,
+                               0.5 * (b.inner_rows - 1) * b.square_m, 0);
+  return plane_view(centre, z_m, tilt_rad, axis_angle_rad, spin_rad);
 }
 
 }  // namespace omni::test
