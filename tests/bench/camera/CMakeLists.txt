@@ -4,7 +4,6 @@ omni_add_bench(camera
        nlohmann_json::nlohmann_json)
 if(TARGET bench_camera)
   target_compile_definitions(bench_camera PRIVATE
-    OMNI_CLI_PATH="$<TARGET_FILE:omnimeter>" OMNI_HOST_PATH="$<TARGET_FILE:capi_rig_host>"
-    OMNI_SOURCE_SHARE="${PROJECT_SOURCE_DIR}/share")
+    OMNI_CLI_PATH="$<TARGET_FILE:omnimeter>" OMNI_HOST_PATH="$<TARGET_FILE:capi_rig_host>")
   add_dependencies(bench_camera omnimeter capi_rig_host)
 endif()

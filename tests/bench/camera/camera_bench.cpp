@@ -59,10 +59,8 @@ using Seconds = std::chrono::duration<double>;
 
 namespace {
 
-std::string share(const std::string& rel) {
-  const char* dir = std::getenv("OMNI_SHARE_DIR");
-  return std::string(dir ? dir : OMNI_SOURCE_SHARE) + "/" + rel;
-}
+// A file below share/ (OMNI_SHARE_DIR, else the source tree's: sim::default_share_dir).
+std::string share(const std::string& rel) { return sim::default_share_dir() + "/" + rel; }
 
 double cpu_seconds() {
   rusage r{};

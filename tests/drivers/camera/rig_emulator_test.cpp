@@ -27,14 +27,12 @@ using Seconds = std::chrono::duration<double>;
 
 namespace {
 
-std::string share(const std::string& rel) {
-  const char* dir = std::getenv("OMNI_SHARE_DIR");
-  return std::string(dir ? dir : "share") + "/" + rel;
-}
+// The reference rig's file (OMNI_SHARE_DIR, else the source tree's share/).
+const std::string kRigFile = sim::default_share_dir() + "/rigs/paper-2024.json";
 
 RigEmulatorOptions options(const std::string& serial) {
   RigEmulatorOptions o;
-  o.rig_file = share("rigs/paper-2024.json");
+  o.rig_file = kRigFile;
   o.camera.serial = serial;
   return o;
 }
@@ -65,8 +63,9 @@ double edge_energy(const vpImage<unsigned char>& img, const vision::TargetObserv
 
 TEST_CASE("the session's camera file for the emulated rig is the rig's main camera",
           "[rig_emulator]") {
-  const sim::Rig rig = sim::load_rig(share("rigs/paper-2024.json"));
-  const camera::Camera file = vision::load_camera_xml(share("cameras/paper-2024-main-rig.xml"));
+  const sim::Rig rig = sim::load_rig(kRigFile);
+  const camera::Camera file =
+      vision::load_camera_xml(sim::default_share_dir() + "/cameras/paper-2024-main-rig.xml");
   CHECK(file.width == rig.main.width_px);
   CHECK(file.height == rig.main.height_px);
   CHECK(file.intrinsics.px == rig.main.intrinsics.px);
@@ -81,7 +80,7 @@ TEST_CASE("the emulated camera shows the rig at the stage's true pose, stamped a
           "[rig_emulator]") {
   RigEmulator emulator(options("OMNIRIG1"));
   CHECK(emulator.camera_id() == "Aravis-Fake-OMNIRIG1");
-  const sim::Rig rig = sim::load_rig(share("rigs/paper-2024.json"));
+  const sim::Rig rig = sim::load_rig(kRigFile);
   GenicamCameraSource camera(
       parse_genicam_uri(camera_uri("&pixel_format=Mono8&exposure_us=500&frame_rate_hz=10")),
       deadline_in(30s));
@@ -112,7 +111,7 @@ TEST_CASE("the emulated camera shows the rig at the stage's true pose, stamped a
 TEST_CASE("a long exposure of a turning stage is blurred; Mono16 carries the same image",
           "[rig_emulator]") {
   RigEmulator emulator(options("OMNIRIG2"));
-  const sim::Rig rig = sim::load_rig(share("rigs/paper-2024.json"));
+  const sim::Rig rig = sim::load_rig(kRigFile);
   const auto edges = [&](double exposure_us, const std::string& format) {
     GenicamCameraSource camera(
         parse_genicam_uri(camera_uri("&pixel_format=" + format + "&frame_rate_hz=10&exposure_us=" +
