@@ -10,19 +10,13 @@
 #include "drivers/emulators/ptu_emulator.hpp"
 #include "drivers/transport/serial_transport.hpp"
 #include "drivers/transport/tcp_transport.hpp"
+#include "tests/drivers/stage_options.hpp"
 
 namespace omni::drivers::testing {
 
 enum class Link { kPty, kTcp };
 
 inline const char* link_name(Link l) { return l == Link::kPty ? "pty" : "tcp"; }
-
-/// A stage with no repeatability noise (exact arithmetic in the checks) unless `noisy`.
-inline SimStageOptions stage_options(bool noisy) {
-  SimStageOptions o;
-  if (!noisy) o.pan.noise_sigma_rad = o.tilt.noise_sigma_rad = 0;
-  return o;
-}
 
 inline std::unique_ptr<EmulatorServer> serve(std::unique_ptr<DeviceEmulator> device, Link link) {
   if (link == Link::kPty) return EmulatorServer::on_pty(std::move(device));

@@ -4,21 +4,16 @@
 #include "core/common/error.hpp"
 #include "drivers/emulators/fault_spec.hpp"
 #include "drivers/emulators/pelco_emulator.hpp"
+#include "tests/drivers/stage_options.hpp"
 
 using namespace omni::drivers;
 using namespace std::chrono_literals;
 
-namespace {
-SimStageOptions quiet() {
-  SimStageOptions o;
-  o.pan.noise_sigma_rad = o.tilt.noise_sigma_rad = 0;
-  return o;
-}
-}  // namespace
+using testing::stage_options;
 
 TEST_CASE("Pelco-D emulator moves, answers queries and keeps presets", "[pelco][emulator]") {
   auto clock = std::make_shared<ManualClock>();
-  PelcoEmulator head(PelcoEmulatorOptions{}, quiet(), clock);
+  PelcoEmulator head(PelcoEmulatorOptions{}, stage_options(false), clock);
   using namespace pelco;
   CHECK(head.feed(encode(set_pan(1, 9000)) + encode(set_tilt(1, 35000))).empty());
   clock->advance(20s);
@@ -41,7 +36,7 @@ TEST_CASE("Pelco-D emulator moves, answers queries and keeps presets", "[pelco][
 TEST_CASE("Pelco-D emulator drops bad frames, ignores other addresses, resynchronises",
           "[pelco][emulator]") {
   auto clock = std::make_shared<ManualClock>();
-  PelcoEmulator head(PelcoEmulatorOptions{}, quiet(), clock);
+  PelcoEmulator head(PelcoEmulatorOptions{}, stage_options(false), clock);
   using namespace pelco;
   std::string bad = encode(query_pan(1));
   bad[6] = static_cast<char>(bad[6] + 1);
@@ -58,7 +53,7 @@ TEST_CASE("Pelco-D emulator speed commands drive velocity mode with direction bi
           "[pelco][emulator]") {
   auto clock = std::make_shared<ManualClock>();
   PelcoEmulatorOptions options;
-  PelcoEmulator head(options, quiet(), clock);
+  PelcoEmulator head(options, stage_options(false), clock);
   using namespace pelco;
   head.feed(encode(move(1, -1, kMaxSpeed, +1, 0x20)));
   clock->advance(1s);
@@ -74,7 +69,7 @@ TEST_CASE("Pelco-D emulator tilt encoding is configurable", "[pelco][emulator]")
   auto clock = std::make_shared<ManualClock>();
   PelcoEmulatorOptions options;
   options.tilt_encoding = pelco::TiltEncoding::kSigned;
-  PelcoEmulator head(options, quiet(), clock);
+  PelcoEmulator head(options, stage_options(false), clock);
   using namespace pelco;
   head.feed(encode(set_tilt(1, static_cast<std::uint16_t>(-1500))));  // −15.00° as int16
   clock->advance(10s);
@@ -111,7 +106,7 @@ TEST_CASE("fault specs parse, and bad items are named", "[faults]") {
 TEST_CASE("Pelco-D emulator: zero pan (0x49 and go to preset 0x22), 180° flip, preset range",
           "[pelco][emulator]") {
   auto clock = std::make_shared<ManualClock>();
-  PelcoEmulator head(PelcoEmulatorOptions{}, quiet(), clock);
+  PelcoEmulator head(PelcoEmulatorOptions{}, stage_options(false), clock);
   using namespace pelco;
   head.feed(encode(set_pan(1, 9000)));  // 90°
   clock->advance(20s);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "drivers/emulators/ptu_emulator.hpp"
+#include "tests/drivers/stage_options.hpp"
 
 using namespace omni::drivers;
 using namespace std::chrono_literals;
@@ -15,12 +16,7 @@ namespace {
 struct Rig {
   std::shared_ptr<ManualClock> clock = std::make_shared<ManualClock>();
   PtuEmulator ptu;
-  explicit Rig(PtuEmulatorOptions o = {}) : ptu(o, quiet(), clock) {}
-  static SimStageOptions quiet() {
-    SimStageOptions o;
-    o.pan.noise_sigma_rad = o.tilt.noise_sigma_rad = 0;
-    return o;
-  }
+  explicit Rig(PtuEmulatorOptions o = {}) : ptu(o, testing::stage_options(false), clock) {}
   /// Advances the clock until the emulator has something to say (at most `limit`).
   std::string wait_output(SteadyClock::duration limit = 30s) {
     const TimePoint end = clock->now() + limit;

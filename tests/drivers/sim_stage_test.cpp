@@ -4,17 +4,12 @@
 
 #include "core/common/error.hpp"
 #include "drivers/sim/sim_stage.hpp"
+#include "tests/drivers/stage_options.hpp"
 
 using namespace omni::drivers;
 using namespace std::chrono_literals;
 
 namespace {
-
-SimStageOptions quiet_options() {
-  SimStageOptions o;
-  o.pan.noise_sigma_rad = o.tilt.noise_sigma_rad = 0;
-  return o;
-}
 
 double seconds(SteadyClock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -22,7 +17,7 @@ double seconds(SteadyClock::duration d) { return std::chrono::duration<double>(d
 
 TEST_CASE("a move follows the trapezoidal profile and takes the time it predicts", "[sim]") {
   auto clock = std::make_shared<ManualClock>();
-  SimStageOptions o = quiet_options();
+  SimStageOptions o = testing::stage_options(false);
   SimStage stage(o, clock);
   const double v = o.pan.speed_rad_s, a = o.pan.accel_rad_s2;
   const double distance = 1.2;  // long enough to reach full speed: v²/a = 0.1225 rad
@@ -95,7 +90,7 @@ TEST_CASE("reading noise has the configured spread", "[sim]") {
 
 TEST_CASE("limits are refused before anything moves", "[sim][limits]") {
   auto clock = std::make_shared<ManualClock>();
-  SimStage stage(quiet_options(), clock);
+  SimStage stage(testing::stage_options(false), clock);
   CHECK_THROWS_AS(stage.move_to(0.0, 2.0, clock->now() + 1s), omni::InvalidArgument);
   CHECK_THROWS_AS(stage.move_to(NAN, 0.0, clock->now() + 1s), omni::InvalidArgument);
   stage.set_user_limits(Axis::kPan, {-0.5, 0.5});
@@ -109,7 +104,7 @@ TEST_CASE("limits are refused before anything moves", "[sim][limits]") {
 
 TEST_CASE("velocity mode runs at the signed rate and stops at the travel limit", "[sim]") {
   auto clock = std::make_shared<ManualClock>();
-  SimStage stage(quiet_options(), clock);
+  SimStage stage(testing::stage_options(false), clock);
   stage.set_velocity(-0.2, 0.1, clock->now());
   clock->advance(2s);
   CHECK(stage.velocity(Axis::kPan) == Approx(-0.2));
@@ -126,7 +121,7 @@ TEST_CASE("velocity mode runs at the signed rate and stops at the travel limit",
 
 TEST_CASE("a stuck axis times out exactly at the deadline", "[sim][faults]") {
   auto clock = std::make_shared<ManualClock>();
-  SimStage stage(quiet_options(), clock);
+  SimStage stage(testing::stage_options(false), clock);
   stage.set_stuck(Axis::kTilt, true);
   const TimePoint deadline = clock->now() + 3s;
   CHECK_THROWS_AS(stage.move_to(0.1, 0.1, deadline), omni::TimeoutError);
@@ -139,7 +134,7 @@ TEST_CASE("a stuck axis times out exactly at the deadline", "[sim][faults]") {
 
 TEST_CASE("halt stops dead, home returns to zero, options are checked", "[sim]") {
   auto clock = std::make_shared<ManualClock>();
-  SimStage stage(quiet_options(), clock);
+  SimStage stage(testing::stage_options(false), clock);
   stage.start_move_to(1.0, 0.0, clock->now());
   clock->advance(500ms);
   stage.halt(clock->now());
