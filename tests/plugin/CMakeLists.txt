@@ -16,15 +16,20 @@ omni_add_test(tracking_session_test
 omni_add_test(live_track_run_test SOURCES session/live_track_run_test.cpp
               LINK omni::session omni::tracking omni::io TIMEOUT 120)
 
+# A C99 host program (the plugin as a C host sees it): strict warnings, errors with OMNI_WERROR.
+function(omni_add_c_host name source)
+  add_executable(${name} ${source})
+  set_target_properties(${name} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
+  if(OMNI_WERROR)
+    target_compile_options(${name} PRIVATE -Werror)
+  endif()
+endfunction()
+
 # The C host is compiled on its own and linked only with libdl: it sees the plugin as a host does.
-add_executable(capi_host_test capi_host_test.c)
+omni_add_c_host(capi_host_test capi_host_test.c)
 target_include_directories(capi_host_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
 target_link_libraries(capi_host_test PRIVATE ${CMAKE_DL_LIBS} m)
-target_compile_options(capi_host_test PRIVATE -Wall -Wextra -Wpedantic)
-set_target_properties(capi_host_test PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
-if(OMNI_WERROR)
-  target_compile_options(capi_host_test PRIVATE -Werror)
-endif()
 add_dependencies(capi_host_test omnimeter_plugin)
 add_test(NAME capi_host_test
          COMMAND capi_host_test $<TARGET_FILE:omnimeter_plugin> ${CMAKE_CURRENT_SOURCE_DIR}/data
@@ -48,13 +53,8 @@ set_tests_properties(ippdme_nist_replay_test PROPERTIES SKIP_RETURN_CODE 77)
 omni_add_test(ippdme_server_test SOURCES ippdme/server_test.cpp LINK omni::ippdme TIMEOUT 60)
 
 # docs/examples/host_example.c: the documented host, linked against the plugin as a host would.
-add_executable(host_example ${PROJECT_SOURCE_DIR}/docs/examples/host_example.c)
+omni_add_c_host(host_example ${PROJECT_SOURCE_DIR}/docs/examples/host_example.c)
 target_link_libraries(host_example PRIVATE omnimeter_plugin)
-set_target_properties(host_example PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
-target_compile_options(host_example PRIVATE -Wall -Wextra -Wpedantic)
-if(OMNI_WERROR)
-  target_compile_options(host_example PRIVATE -Werror)
-endif()
 add_test(NAME docs_host_example
          COMMAND host_example ${PROJECT_SOURCE_DIR}/share/sessions/fake-demo.json)
 set_tests_properties(docs_host_example PROPERTIES TIMEOUT 30 PASS_REGULAR_EXPRESSION "at nominal")
@@ -74,13 +74,8 @@ add_test(NAME report_test
 set_tests_properties(report_test PROPERTIES TIMEOUT 120
                      ENVIRONMENT "OMNI_SHARE_DIR=${PROJECT_SOURCE_DIR}/share")
 # A C host printing every point of a session (the emulated rig's tests and benchmark).
-add_executable(capi_rig_host capi_rig_host.c)
+omni_add_c_host(capi_rig_host capi_rig_host.c)
 target_link_libraries(capi_rig_host PRIVATE omnimeter_plugin)
-set_target_properties(capi_rig_host PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
-target_compile_options(capi_rig_host PRIVATE -Wall -Wextra -Wpedantic)
-if(OMNI_WERROR)
-  target_compile_options(capi_rig_host PRIVATE -Werror)
-endif()
 
 # Live tracking on a GenICam camera that vanishes (Aravis's GigE Vision simulator on loopback):
 # SKIPPED (77) with the reason when the simulator cannot run.
