@@ -6,6 +6,22 @@ omni="$1"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# refused WHAT CODE WORD -- COMMAND...: COMMAND fails with exit code CODE ("any": non-zero and not
+# a signal) and its output, left in $out, names WORD.
+refused() {
+  local what=$1 want=$2 word=$3
+  shift 4
+  set +e
+  out=$("$@" 2>&1)
+  code=$?
+  set -e
+  if [ "$want" = any ]; then
+    [ $code -ne 0 ] && [ $code -lt 128 ] || fail "$what: exit code $code"
+  else
+    [ $code -eq "$want" ] || fail "$what: exit code $code"
+  fi
+  echo "$out" | grep -q -- "$word" || fail "$what: message does not name $word: $out"
+}
 
 # 1. Render a coarse outside-in calibration run and the rail test.
 "$omni" simulate --experiment calib-outside --step-deg 10 --seed 7 --out "$work/co" >/dev/null
@@ -29,12 +45,8 @@ grep -q '"omnimeter.points"' "$work/p.json" || fail "points JSON lacks its forma
 
 # 3b. The paper method's calibration states no uncertainty: measure refuses it (exit 5) naming
 #     the file and why, and writes no points.
-set +e
-out=$("$omni" measure --calibration "$work/cal-paper.json" --sequence "$work/t2" --out "$work/pp.csv" 2>&1)
-code=$?
-set -e
-[ $code -eq 5 ] || fail "paper calibration: measure exit code $code"
-echo "$out" | grep -q "cal-paper.json" || fail "paper calibration: message does not name the file: $out"
+refused "paper calibration" 5 "cal-paper.json" -- \
+  "$omni" measure --calibration "$work/cal-paper.json" --sequence "$work/t2" --out "$work/pp.csv"
 echo "$out" | grep -q "no calibration uncertainty" || fail "paper calibration: message: $out"
 [ ! -e "$work/pp.csv" ] || fail "paper calibration: points were written"
 
@@ -57,40 +69,24 @@ sed -n 6p "$work/p.csv" | cut -c1-20 | tr -d '\n' >>"$work/r.csv"
 cmp -s "$work/p.csv" "$work/r.csv" || fail "--resume did not reproduce the uninterrupted run"
 
 # 5. Bad input: a clear one-line error naming what was wrong, a non-zero exit, never a crash.
-set +e
-out=$("$omni" measure --calibration "$work/nope.json" --sequence "$work/t2" --out "$work/x.csv" 2>&1)
-code=$?
-set -e
-[ $code -ne 0 ] && [ $code -lt 128 ] || fail "missing calibration: exit code $code"
-echo "$out" | grep -q "nope.json" || fail "missing calibration: message does not name the file: $out"
+refused "missing calibration" any "nope.json" -- \
+  "$omni" measure --calibration "$work/nope.json" --sequence "$work/t2" --out "$work/x.csv"
 
 sed 's/"pan_deg": *[-0-9.e]*/"pan_deg": "abc"/' "$work/t2/manifest.json" >"$work/m.json"
 mv "$work/m.json" "$work/t2/manifest.json"
-set +e
-out=$("$omni" measure --calibration "$work/cal-bundle.json" --sequence "$work/t2" --out "$work/y.csv" 2>&1)
-code=$?
-set -e
-[ $code -ne 0 ] && [ $code -lt 128 ] || fail "non-numeric angle: exit code $code"
-echo "$out" | grep -q "pan_deg" || fail "non-numeric angle: message does not name the field: $out"
+refused "non-numeric angle" any "pan_deg" -- \
+  "$omni" measure --calibration "$work/cal-bundle.json" --sequence "$work/t2" --out "$work/y.csv"
 
 # 6. No hidden defaults: without the sequence's rig copy, calibrate axes names the missing file
 #    instead of using the reference rig's board; a random rig is written with its target file.
 mv "$work/co/rig.json" "$work/co/rig.json.away"
-set +e
-out=$("$omni" calibrate axes --sequence "$work/co" --method paper --out "$work/z.json" 2>&1)
-code=$?
-set -e
-[ $code -eq 2 ] || fail "sequence without its rig copy: exit code $code"
-echo "$out" | grep -q "rig.json" || fail "sequence without its rig copy: message: $out"
+refused "sequence without its rig copy" 2 "rig.json" -- \
+  "$omni" calibrate axes --sequence "$work/co" --method paper --out "$work/z.json"
 [ ! -e "$work/z.json" ] || fail "a calibration was written without a board"
 "$omni" simulate --random-rig 5 --out "$work/random-5.json" >/dev/null
 [ -f "$work/random-5-target.json" ] || fail "simulate --random-rig wrote no target file"
 rm "$work/random-5-target.json"
-set +e
-out=$("$omni" simulate --rig "$work/random-5.json" --experiment T2 --out "$work/t2r" 2>&1)
-code=$?
-set -e
-[ $code -eq 2 ] || fail "rig without its target file: exit code $code"
-echo "$out" | grep -q "random-5-target.json" || fail "rig without its target file: message: $out"
+refused "rig without its target file" 2 "random-5-target.json" -- \
+  "$omni" simulate --rig "$work/random-5.json" --experiment T2 --out "$work/t2r"
 
 echo "cli end to end: all checks passed"
