@@ -33,12 +33,8 @@ int main(int argc, char** argv) {
   try {
     const omni::testkit::SyntheticRig rig = omni::testkit::make_rig(true);
     std::mt19937 rng(42);
-    const auto targets =
-        omni::testkit::place_targets(rig, {{0, 0}, {90, 5}, {180, -5}, {270, 0}}, 2.0);
-    std::vector<std::pair<double, double>> readings;
-    for (double pc : {0.0, 90.0, 180.0, 270.0})
-      for (double dp = -8; dp <= 8; dp += 0.5)
-        for (double t = -6; t <= 6; t += 1) readings.emplace_back(pc + dp, t);
+    const auto targets = omni::testkit::four_targets(rig);
+    const auto readings = omni::testkit::readings_around({0, 90, 180, 270}, 8, 0.5, 1);
     omni::InsideOutData data = omni::testkit::simulate_inside_out(rig, targets, readings, rng);
     if (data.views.size() < 720) {
       std::cerr << "bench: only " << data.views.size() << " views visible\n";

@@ -93,12 +93,8 @@ TEST_CASE("outside-in bundle recovers the rig within its covariance and beats th
 TEST_CASE("inside-out bundle from several static targets") {
   const omni::testkit::SyntheticRig rig = omni::testkit::make_rig(true);
   std::mt19937 rng(5);
-  const auto targets =
-      omni::testkit::place_targets(rig, {{0, 0}, {90, 5}, {180, -5}, {270, 0}}, 2.0);
-  std::vector<std::pair<double, double>> readings;
-  for (double pc : {0.0, 90.0, 180.0, 270.0})
-    for (double dp = -8; dp <= 8; dp += 2)
-      for (double t = -6; t <= 6; t += 3) readings.emplace_back(pc + dp, t);
+  const auto targets = omni::testkit::four_targets(rig);
+  const auto readings = omni::testkit::readings_around({0, 90, 180, 270}, 8, 2, 3);
   const omni::InsideOutData data = omni::testkit::simulate_inside_out(rig, targets, readings, rng);
   REQUIRE(data.views.size() > 100);
   omni::BundleOptions opt;
@@ -152,10 +148,7 @@ TEST_CASE("harmonics the data cannot see are carried in the covariance, not left
   for (const auto& [pan, dist] : {std::pair{-30.0, 1.3}, {0.0, 2.8}, {30.0, 1.8}}) {
     targets.push_back(omni::testkit::place_targets(rig, {{pan, pan / 6}}, dist).front());
   }
-  std::vector<std::pair<double, double>> readings;
-  for (double pc : {-30.0, 0.0, 30.0})
-    for (double dp = -6; dp <= 6; dp += 2)
-      for (double t = -6; t <= 6; t += 3) readings.emplace_back(pc + dp, t);
+  const auto readings = omni::testkit::readings_around({-30, 0, 30}, 6, 2, 3);
   std::mt19937 rng(11);
   const omni::InsideOutData data = omni::testkit::simulate_inside_out(rig, targets, readings, rng);
   REQUIRE(data.views.size() > 60);

@@ -237,4 +237,18 @@ double reconstruction_spread(const TwoAxisModel& est, const TwoAxisModel& truth)
   return std::sqrt(sq / errs.size());
 }
 
+std::vector<Rigid3d> four_targets(const SyntheticRig& rig) {
+  return place_targets(rig, {{0, 0}, {90, 5}, {180, -5}, {270, 0}}, 2.0);
+}
+
+std::vector<std::pair<double, double>> readings_around(const std::vector<double>& pan_centres_deg,
+                                                       double pan_half_deg, double pan_step_deg,
+                                                       double tilt_step_deg) {
+  std::vector<std::pair<double, double>> readings;
+  for (double pc : pan_centres_deg)
+    for (double dp = -pan_half_deg; dp <= pan_half_deg; dp += pan_step_deg)
+      for (double t = -6; t <= 6; t += tilt_step_deg) readings.emplace_back(pc + dp, t);
+  return readings;
+}
+
 }  // namespace omni::testkit

@@ -47,6 +47,15 @@ std::vector<Rigid3d> place_targets(const SyntheticRig& rig,
                                    double distance_m);
 std::vector<Eigen::Vector3d> dot_grid_points();
 
+/// The inside-out scene of the bundle test and benchmark: four static targets at 2 m, at pan 0,
+/// 90, 180, 270 deg (tilt 0, 5, -5, 0).
+std::vector<Rigid3d> four_targets(const SyntheticRig& rig);
+/// (pan, tilt) readings [deg] around each pan of `pan_centres_deg`: pan ± `pan_half_deg` about it
+/// in steps of `pan_step_deg`, tilt ±6 in steps of `tilt_step_deg`.
+std::vector<std::pair<double, double>> readings_around(const std::vector<double>& pan_centres_deg,
+                                                       double pan_half_deg, double pan_step_deg,
+                                                       double tilt_step_deg);
+
 /// Inside-out data: every (pan, tilt) reading of `readings_deg` at which some target is fully in
 /// view gives one view per visible target.
 InsideOutData simulate_inside_out(const SyntheticRig& rig, const std::vector<Rigid3d>& targets,
