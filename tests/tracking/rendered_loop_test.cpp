@@ -8,16 +8,13 @@
 #include "core/sim/rig.hpp"
 #include "plugin/tracking/rendered_simulation.hpp"
 #include "plugin/tracking/track_run.hpp"
+#include "tests/support/test_files.hpp"
 
 using namespace omni;
 using namespace omni::tracking;
 
 namespace {
-std::string share(const std::string& rel) {
-  const char* dir = std::getenv("OMNI_SHARE_DIR");
-  REQUIRE(dir != nullptr);
-  return std::string(dir) + "/" + rel;
-}
+using test::share_path;
 }  // namespace
 
 TEST_CASE(
@@ -27,8 +24,8 @@ TEST_CASE(
   // run_track: the session's rig is the truth, its calibration (estimated from rendered images
   // by the inside-out bundle) what the loop runs and measures with.
   TrackRequest r;
-  r.session_path = share("sessions/sim-paper-2024.json");
-  r.trajectory_path = share("trajectories/t2-rail-100mms.json");
+  r.session_path = share_path("sessions/sim-paper-2024.json");
+  r.trajectory_path = share_path("trajectories/t2-rail-100mms.json");
   r.duration_s = 2.5;
   const auto res = run_track(r);
   const TrackingSummary& s = res.summary;
@@ -56,11 +53,11 @@ TEST_CASE(
 }
 
 TEST_CASE("rendered loop: a jump is lost, searched and re-acquired", "[tracking][rendered]") {
-  const sim::Rig rig = sim::load_rig(share("rigs/paper-2024.json"));
+  const sim::Rig rig = sim::load_rig(share_path("rigs/paper-2024.json"));
   PointSimulationOptions o = options_from_rig(rig);
   o.duration_s = 6.5;
   const auto res =
-      run_rendered_simulation(Trajectory::load(share("trajectories/jump.json")), rig, o);
+      run_rendered_simulation(Trajectory::load(share_path("trajectories/jump.json")), rig, o);
   const TrackingSummary& s = res.summary;
   CHECK(s.reacquisitions == 1);
   CHECK(s.max_reacquire_s < 3.0);

@@ -9,6 +9,7 @@
 
 #include "core/common/error.hpp"
 #include "plugin/tracking/track_run.hpp"
+#include "tests/support/test_files.hpp"
 
 using namespace omni;
 using namespace omni::tracking;
@@ -16,11 +17,7 @@ using namespace omni::tracking;
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-std::string share(const std::string& rel) {
-  const char* dir = std::getenv("OMNI_SHARE_DIR");
-  REQUIRE(dir != nullptr);
-  return std::string(dir) + "/" + rel;
-}
+using test::share_path;
 
 // The measurement noise the simulation injects: E|e| of a 3D Gaussian with the given σ's is
 // below √(σx² + σy² + σz²); the encoder adds σ_enc·distance per axis.
@@ -32,8 +29,8 @@ double noise_rms_m(const PointSimulationOptions& o, double distance_m) {
 // The simulated reference session following the jump trajectory, point level.
 TrackRequest jump_request() {
   TrackRequest r;
-  r.session_path = share("sessions/sim-paper-2024.json");
-  r.trajectory_path = share("trajectories/jump.json");
+  r.session_path = share_path("sessions/sim-paper-2024.json");
+  r.trajectory_path = share_path("trajectories/jump.json");
   r.mode = "point";
   return r;
 }
@@ -61,7 +58,7 @@ TEST_CASE("the loop converges from an offset at about the servo gain", "[trackin
 TEST_CASE("T2 rail at 100 mm/s: lock kept, points within the noise", "[tracking]") {
   PointSimulationOptions o = default_point_simulation();
   const auto res =
-      run_point_simulation(Trajectory::load(share("trajectories/t2-rail-100mms.json")), o);
+      run_point_simulation(Trajectory::load(share_path("trajectories/t2-rail-100mms.json")), o);
   const TrackingSummary& s = res.summary;
   CHECK(s.frames == 570);
   CHECK(s.lock_lost_frames == 0);
@@ -78,7 +75,8 @@ TEST_CASE("T2 rail at 100 mm/s: lock kept, points within the noise", "[tracking]
 
 TEST_CASE("360° walk at 10°/s: lock kept all the way round", "[tracking]") {
   PointSimulationOptions o = default_point_simulation();
-  const auto res = run_point_simulation(Trajectory::load(share("trajectories/walk-360.json")), o);
+  const auto res =
+      run_point_simulation(Trajectory::load(share_path("trajectories/walk-360.json")), o);
   const TrackingSummary& s = res.summary;
   CHECK(s.lock_lost_frames == 0);
   CHECK(s.reacquisitions == 0);
@@ -90,7 +88,7 @@ TEST_CASE("360° walk at 10°/s: lock kept all the way round", "[tracking]") {
 
 TEST_CASE("a sudden jump: loss, stop, search, re-acquisition", "[tracking][loss]") {
   PointSimulationOptions o = default_point_simulation();
-  const auto res = run_point_simulation(Trajectory::load(share("trajectories/jump.json")), o);
+  const auto res = run_point_simulation(Trajectory::load(share_path("trajectories/jump.json")), o);
   const TrackingSummary& s = res.summary;
   CHECK(s.reacquisitions == 1);
   CHECK(s.lock_lost_frames > 0);
@@ -114,13 +112,13 @@ TEST_CASE("a sudden jump: loss, stop, search, re-acquisition", "[tracking][loss]
 TEST_CASE("a short occlusion is coasted through; a long one is searched and re-acquired",
           "[tracking][loss]") {
   PointSimulationOptions o = default_point_simulation();
-  const Trajectory rail = Trajectory::load(share("trajectories/t2-rail-100mms.json"));
+  const Trajectory rail = Trajectory::load(share_path("trajectories/t2-rail-100mms.json"));
   SECTION("two frames hidden") {
     // A trajectory with an occlusion: build it from a file in a temp folder.
     const std::string path = std::string(std::getenv("OMNI_BINARY_DIR")) + "/occl_short.json";
     REQUIRE(std::system(("sed 's/\"orientation\": \"fixed\"/\"orientation\": \"fixed\", "
                          "\"occlusions\": [{\"from_s\": 5.0, \"to_s\": 5.06}]/' " +
-                         share("trajectories/t2-rail-100mms.json") + " > " + path)
+                         share_path("trajectories/t2-rail-100mms.json") + " > " + path)
                             .c_str()) == 0);
     const auto res = run_point_simulation(Trajectory::load(path), o);
     CHECK(res.summary.lock_lost_frames == 2);
@@ -131,7 +129,7 @@ TEST_CASE("a short occlusion is coasted through; a long one is searched and re-a
     const std::string path = std::string(std::getenv("OMNI_BINARY_DIR")) + "/occl_long.json";
     REQUIRE(std::system(("sed 's/\"orientation\": \"fixed\"/\"orientation\": \"fixed\", "
                          "\"occlusions\": [{\"from_s\": 5.0, \"to_s\": 6.0}]/' " +
-                         share("trajectories/t2-rail-100mms.json") + " > " + path)
+                         share_path("trajectories/t2-rail-100mms.json") + " > " + path)
                             .c_str()) == 0);
     const auto res = run_point_simulation(Trajectory::load(path), o);
     CHECK(res.summary.reacquisitions == 1);
@@ -155,7 +153,7 @@ TEST_CASE("stage limits are never exceeded, even when the target leaves the rang
   // The rail spans ±25° of pan: the target walks out of the stage's reach on both sides.
   const std::string path = std::string(std::getenv("OMNI_BINARY_DIR")) + "/rail_mid.json";
   REQUIRE(std::system(("sed 's/\"p_mm\": \\[-950.0/\"p_mm\": [0.0/' " +
-                       share("trajectories/t2-rail-100mms.json") + " > " + path)
+                       share_path("trajectories/t2-rail-100mms.json") + " > " + path)
                           .c_str()) == 0);
   const auto res = run_point_simulation(Trajectory::load(path), o);
   CHECK(res.summary.limit_hits == 0);
@@ -173,7 +171,7 @@ TEST_CASE("stage limits are never exceeded, even when the target leaves the rang
 TEST_CASE("the time offset matters, and the loop's parameter corrects it", "[tracking][time]") {
   PointSimulationOptions o = default_point_simulation();
   o.true_time_offset_s = 0.025;  // the stage clock is 25 ms ahead of the camera's
-  const Trajectory rail = Trajectory::load(share("trajectories/t2-rail-100mms.json"));
+  const Trajectory rail = Trajectory::load(share_path("trajectories/t2-rail-100mms.json"));
   const auto wrong = run_point_simulation(rail, o);
   o.tracking.angles.time_offset_s = 0.025;
   const auto right = run_point_simulation(rail, o);
@@ -188,20 +186,20 @@ TEST_CASE("small calibration errors do not break the loop", "[tracking]") {
                                       o.truth.axis1.point + Eigen::Vector3d(1e-3, 0, 0));
   o.calibrated.encoder1 = EncoderModel{};  // the harmonics unknown
   const auto res =
-      run_point_simulation(Trajectory::load(share("trajectories/t2-rail-100mms.json")), o);
+      run_point_simulation(Trajectory::load(share_path("trajectories/t2-rail-100mms.json")), o);
   CHECK(res.summary.lock_lost_frames == 0);
   CHECK(res.summary.max_pixel_error_settled_px < 2.0);
 }
 
 TEST_CASE("bad requests are refused with typed errors", "[tracking]") {
   TrackRequest r;
-  r.session_path = share("sessions/sim-paper-2024.json");
+  r.session_path = share_path("sessions/sim-paper-2024.json");
   r.duration_s = -1;
   CHECK_THROWS_AS(run_track(r), InvalidArgument);
   r.duration_s = 1;
-  r.trajectory_path = share("trajectories/README.md");
+  r.trajectory_path = share_path("trajectories/README.md");
   CHECK_THROWS_AS(run_track(r), FormatError);
-  r.session_path = share("trajectories/jump.json");
+  r.session_path = share_path("trajectories/jump.json");
   r.trajectory_path.clear();
   CHECK_THROWS_AS(run_track(r), FormatError);
 }
@@ -209,7 +207,7 @@ TEST_CASE("bad requests are refused with typed errors", "[tracking]") {
 TEST_CASE("point level: Σ_p matches the noise the observer injects", "[tracking][covariance]") {
   PointSimulationOptions o = default_point_simulation();
   o.time_sigma_s = 0.0;  // the simulation's timing is exact: no timing term
-  const Trajectory rail = Trajectory::load(share("trajectories/t2-rail-100mms.json"));
+  const Trajectory rail = Trajectory::load(share_path("trajectories/t2-rail-100mms.json"));
   const auto exact = run_point_simulation(rail, o);
   const TrackingSummary& s = exact.summary;
   CHECK(s.calibration == "truth");
@@ -237,7 +235,7 @@ TEST_CASE("point level: Σ_p matches the noise the observer injects", "[tracking
 TEST_CASE("a wrong calibration shows in the error, and not in its own Σ_p",
           "[tracking][covariance]") {
   PointSimulationOptions o = default_point_simulation();
-  const Trajectory rail = Trajectory::load(share("trajectories/t2-rail-100mms.json"));
+  const Trajectory rail = Trajectory::load(share_path("trajectories/t2-rail-100mms.json"));
   const auto right = run_point_simulation(rail, o);
   // The pan axis 2 mm off sideways (a calibration that claims zero covariance).
   TwoAxisModel wrong = o.truth;
@@ -347,7 +345,7 @@ TEST_CASE("run_track: a session without a calibration runs on the truth", "[trac
   {
     std::ofstream out(path);
     out << R"({"format": "omnimeter.session", "version": 1, "instrument": "rig", "camera": "sim",)"
-        << R"( "stage": "sim:", "rig": ")" << share("rigs/paper-2024.json") << R"("})";
+        << R"( "stage": "sim:", "rig": ")" << share_path("rigs/paper-2024.json") << R"("})";
   }
   TrackRequest r;
   r.session_path = path;

@@ -16,6 +16,7 @@
 #include "core/sim/drift.hpp"
 #include "core/sim/random_rig.hpp"
 #include "core/sim/rig.hpp"
+#include "tests/support/test_files.hpp"
 
 using namespace omni;
 using namespace omni::check;
@@ -23,13 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("omni_check_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return test::fresh_dir("omni_check_", name); }
 
 MeasuredPoint point(const Eigen::Vector3d& p, double sigma_pose, double sigma_cal = 0) {
   MeasuredPoint m;

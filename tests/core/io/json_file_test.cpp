@@ -10,17 +10,14 @@
 #include "core/common/error.hpp"
 #include "core/io/atomic_file.hpp"
 #include "core/io/json_file.hpp"
+#include "tests/support/test_files.hpp"
 
 using omni::FormatError;
 using omni::io::JsonFile;
 
 namespace {
 
-std::string source_dir() {
-  const char* env = std::getenv("OMNI_SOURCE_DIR");
-  REQUIRE(env != nullptr);
-  return env;
-}
+using omni::test::source_dir;
 
 std::string scratch(const std::string& name, const std::string& content) {
   const std::string path = (std::filesystem::temp_directory_path() /
@@ -31,13 +28,7 @@ std::string scratch(const std::string& name, const std::string& content) {
 }
 
 FormatError load_error(const std::string& path, const std::string& format) {
-  try {
-    (void)JsonFile::load(path, format, 1);
-  } catch (const FormatError& e) {
-    return e;
-  }
-  FAIL("no FormatError for " << path);
-  return FormatError("", "", "");
+  return omni::test::format_error(path, [&] { (void)JsonFile::load(path, format, 1); });
 }
 
 }  // namespace

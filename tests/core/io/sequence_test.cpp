@@ -10,6 +10,7 @@
 #include "core/common/error.hpp"
 #include "core/io/atomic_file.hpp"
 #include "core/io/sequence.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace fs = std::filesystem;
 using omni::FormatError;
@@ -18,11 +19,7 @@ using omni::io::SequenceFrame;
 namespace {
 
 std::string fresh_dir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("omni_seq_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return omni::test::fresh_dir("omni_seq_", name).string();
 }
 
 void touch(const std::string& path, const std::string& content = "P5\n1 1\n255\n\x80") {

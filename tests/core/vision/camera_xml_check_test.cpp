@@ -7,17 +7,14 @@
 #include "core/common/error.hpp"
 #include "core/io/atomic_file.hpp"
 #include "core/vision/camera_xml_check.hpp"
+#include "tests/support/test_files.hpp"
 
 using omni::FormatError;
 using omni::vision::check_camera_xml;
 
 namespace {
 
-std::string source(const std::string& rel) {
-  const char* dir = std::getenv("OMNI_SOURCE_DIR");
-  REQUIRE(dir != nullptr);
-  return std::string(dir) + "/" + rel;
-}
+using omni::test::source_path;
 
 // The error check_camera_xml gives for `text`, as "field: what".
 std::string refusal(const std::string& text) {
@@ -48,14 +45,15 @@ TEST_CASE("the project's camera files pass the check", "[files][camera]") {
        {"share/cameras/paper-2024-main.xml", "tests/fuzz/corpus/camera_xml/simulated-main.xml",
         "tests/fuzz/corpus/camera_xml/simulated-aux1.xml"}) {
     INFO(rel);
-    CHECK_NOTHROW(check_camera_xml(rel, omni::io::read_file(source(rel))));
+    CHECK_NOTHROW(check_camera_xml(rel, omni::io::read_file(source_path(rel))));
   }
   CHECK(refusal(camera(kWith)) == "accepted");
 }
 
 TEST_CASE("a Kannala-Brandt model block is refused before ViSP reads it", "[files][camera]") {
   // The reproducer: the reference camera with a third model block of another ViSP model.
-  const std::string path = source("tests/fuzz/regressions/camera_xml/kannala-brandt-model.xml");
+  const std::string path =
+      source_path("tests/fuzz/regressions/camera_xml/kannala-brandt-model.xml");
   try {
     check_camera_xml(path, omni::io::read_file(path));
     FAIL("accepted");

@@ -7,26 +7,18 @@
 #include "core/common/error.hpp"
 #include "core/io/atomic_file.hpp"
 #include "core/vision/image_file.hpp"
+#include "tests/support/test_files.hpp"
 
 using namespace omni;
 using namespace omni::vision;
 
 namespace {
 
-std::string fuzz_dir(const std::string& rel) {
-  const char* dir = std::getenv("OMNI_SOURCE_DIR");
-  REQUIRE(dir != nullptr);
-  return std::string(dir) + "/tests/fuzz/" + rel;
-}
+std::string fuzz_dir(const std::string& rel) { return test::source_path("tests/fuzz/" + rel); }
 
 FormatError decode_error(const std::string& path, const camera::Camera* camera) {
-  try {
-    (void)decode_grey_image(path, io::read_file(path), camera);
-  } catch (const FormatError& e) {
-    return e;
-  }
-  FAIL("no FormatError for " << path);
-  return FormatError("", "", "");
+  return test::format_error(path,
+                            [&] { (void)decode_grey_image(path, io::read_file(path), camera); });
 }
 
 }  // namespace

@@ -11,17 +11,14 @@
 
 #include "plugin/ippdme/engine.hpp"
 #include "plugin/session/rig_instrument.hpp"
+#include "tests/support/test_files.hpp"
 
 using namespace omni::ippdme;
 using Lines = std::vector<std::string>;
 
 namespace {
 
-std::string data_dir() {
-  const char* src = std::getenv("OMNI_SOURCE_DIR");
-  REQUIRE(src != nullptr);
-  return std::string(src) + "/tests/plugin/data";
-}
+std::string data_dir() { return omni::test::source_path("tests/plugin/data"); }
 
 struct Harness {
   explicit Harness(const std::string& config = "fake-session.json")

@@ -15,33 +15,26 @@
 #include "core/sim/rig.hpp"
 #include "plugin/session/rig_instrument.hpp"
 #include "plugin/session/session.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace fs = std::filesystem;
 using omni::check::CheckResult;
 
 namespace {
 
-std::string source(const std::string& rel) {
-  const char* src = std::getenv("OMNI_SOURCE_DIR");
-  REQUIRE(src != nullptr);
-  return std::string(src) + "/" + rel;
-}
+using omni::test::source_path;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("omni_check_session_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return omni::test::fresh_dir("omni_check_session_", name);
 }
 
 // The fake checks session copied into `dir` (its calibration beside it), with `edit` applied.
 std::string fake_session(const fs::path& dir,
                          const std::function<void(nlohmann::json&)>& edit = {}) {
-  fs::copy_file(source("tests/plugin/data/fake-calibration.json"), dir / "fake-calibration.json",
-                fs::copy_options::overwrite_existing);
+  fs::copy_file(source_path("tests/plugin/data/fake-calibration.json"),
+                dir / "fake-calibration.json", fs::copy_options::overwrite_existing);
   nlohmann::json j = nlohmann::json::parse(
-      omni::io::read_file(source("tests/plugin/data/fake-checks-session.json")));
+      omni::io::read_file(source_path("tests/plugin/data/fake-checks-session.json")));
   if (edit) edit(j);
   const std::string path = (dir / "session.json").string();
   omni::io::write_file_atomic(path, j.dump(1));
@@ -139,7 +132,7 @@ TEST_CASE("checks on the fake: scheduled every N points, refusals", "[checks]") 
     CHECK_THAT(r.targets[1].message, Catch::Contains("not in view"));
   }
   SECTION("a session without checks") {
-    auto plain = omni::open_session(source("tests/plugin/data/fake-session.json"));
+    auto plain = omni::open_session(source_path("tests/plugin/data/fake-session.json"));
     CHECK_THROWS_AS(plain->check(), omni::NotAvailableError);
     CHECK_FALSE(plain->check_due());
   }
@@ -149,13 +142,13 @@ TEST_CASE("checks on the simulated rig: a drift the rendered check sees", "[chec
   const fs::path dir = fresh_dir("sim");
   // The reference rig whose camera moves 20 µm/°C on the head, 20 → 30 °C over 30 minutes:
   // 0.2 mm at 30 min, against a check noise of ≈ 0.03 mm at 2 m (docs/checks.md).
-  omni::sim::Rig rig = omni::sim::load_rig(source("share/rigs/paper-2024.json"));
+  omni::sim::Rig rig = omni::sim::load_rig(source_path("share/rigs/paper-2024.json"));
   omni::sim::DriftModel drift;
   drift.reference_degc = 20;
   drift.temperature_s_degc = {{0, 20}, {1800, 30}};
   drift.camera_translation_m_per_degc = {20e-6, 0, 0};
   rig.drift = drift;
-  rig.target_file = source("share/targets/paper-7x7.json");
+  rig.target_file = source_path("share/targets/paper-7x7.json");
   omni::sim::save_rig(rig, (dir / "rig.json").string());
   const Eigen::Vector3d static3 =
       rig.static_target("static3").ref_from_target * rig.target.reference_point_in_target;
@@ -166,8 +159,8 @@ TEST_CASE("checks on the simulated rig: a drift the rendered check sees", "[chec
       {"camera", "sim"},
       {"stage", "sim:"},
       {"rig", (dir / "rig.json").string()},
-      {"calibration", source("share/sessions/paper-2024-truth-calibration.json")},
-      {"target", source("share/targets/paper-7x7.json")},
+      {"calibration", source_path("share/sessions/paper-2024-truth-calibration.json")},
+      {"target", source_path("share/targets/paper-7x7.json")},
       {"sim_target", "static0"},
       {"checks",
        {{"targets", "targets.json"},
@@ -191,6 +184,6 @@ TEST_CASE("checks on the simulated rig: a drift the rendered check sees", "[chec
   // The measured target (static0, at the aim point from before the check) is now flagged.
   const omni::FramedPoint p = s->measure_point();
   CHECK(p.in_ref.check_failed);
-  auto fake = omni::open_session(source("tests/plugin/data/fake-session.json"));
+  auto fake = omni::open_session(source_path("tests/plugin/data/fake-session.json"));
   CHECK_THROWS_AS(omni::rig_set_drift_time(fake->instrument(), 0.0), omni::InvalidArgument);
 }

@@ -13,14 +13,11 @@
 #include "plugin/session/fake_instrument.hpp"
 #include "plugin/session/rig_instrument.hpp"
 #include "plugin/session/session.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace {
 
-std::string data_dir() {
-  const char* src = std::getenv("OMNI_SOURCE_DIR");
-  REQUIRE(src != nullptr);
-  return std::string(src) + "/tests/plugin/data";
-}
+std::string data_dir() { return omni::test::source_path("tests/plugin/data"); }
 
 // Writes a config into a fresh temporary folder and returns its path.
 std::string write_config(const std::string& name, const std::string& text) {

@@ -17,14 +17,11 @@
 #include "drivers/sim/rig_stage_options.hpp"
 #include "plugin/session/rig_instrument.hpp"
 #include "plugin/session/session.hpp"
+#include "tests/support/test_files.hpp"
 
 namespace {
 
-std::string share_dir() {
-  const char* share = std::getenv("OMNI_SHARE_DIR");
-  REQUIRE(share != nullptr);
-  return share;
-}
+using omni::test::share_dir;
 
 // The reference session with absolute paths and `edit` applied, written to a temporary file.
 std::string session_file(const std::string& name, const nlohmann::json& edit) {
