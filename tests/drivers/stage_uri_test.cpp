@@ -7,6 +7,7 @@
 #include "drivers/devices/stage_uri.hpp"
 #include "drivers/sim/sim_stage.hpp"
 #include "tests/drivers/device_fixture.hpp"
+#include "tests/support/thrown.hpp"
 
 using namespace omni::drivers;
 using namespace omni::drivers::testing;
@@ -14,12 +15,7 @@ using namespace std::chrono_literals;
 
 namespace {
 std::string error_of(const std::string& uri) {
-  try {
-    StageUri::parse(uri);
-  } catch (const omni::InvalidArgument& e) {
-    return e.what();
-  }
-  return "";
+  return omni::test::error_message<omni::InvalidArgument>([&] { StageUri::parse(uri); });
 }
 }  // namespace
 

@@ -1,6 +1,6 @@
 // The tests' files: where they find theirs (the folders ctest names in OMNI_SOURCE_DIR and
 // OMNI_SHARE_DIR, omni_add_test; a test run without them fails, REQUIRE, instead of looking
-// elsewhere), where they write theirs, and the FormatError a reader gives.
+// elsewhere) and where they write theirs.
 #pragma once
 
 #include <unistd.h>
@@ -9,8 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-
-#include "core/common/error.hpp"
 
 namespace omni::test {
 
@@ -37,18 +35,6 @@ inline std::filesystem::path fresh_dir(const std::string& prefix, const std::str
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
-}
-
-/// The FormatError `read()` throws; the test fails when it throws none (`what` names the input).
-template <class Read>
-FormatError format_error(const std::string& what, const Read& read) {
-  try {
-    read();
-  } catch (const FormatError& e) {
-    return e;
-  }
-  FAIL("no FormatError for " << what);
-  return FormatError("", "", "");
 }
 
 }  // namespace omni::test

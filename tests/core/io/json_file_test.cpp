@@ -11,6 +11,7 @@
 #include "core/io/atomic_file.hpp"
 #include "core/io/json_file.hpp"
 #include "tests/support/test_files.hpp"
+#include "tests/support/thrown.hpp"
 
 using omni::FormatError;
 using omni::io::JsonFile;

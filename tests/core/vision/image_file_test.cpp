@@ -8,6 +8,7 @@
 #include "core/io/atomic_file.hpp"
 #include "core/vision/image_file.hpp"
 #include "tests/support/test_files.hpp"
+#include "tests/support/thrown.hpp"
 
 using namespace omni;
 using namespace omni::vision;

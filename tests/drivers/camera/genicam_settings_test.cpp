@@ -5,18 +5,14 @@
 #include "core/common/error.hpp"
 #include "drivers/camera/exposure_readings.hpp"
 #include "drivers/camera/genicam_settings.hpp"
+#include "tests/support/thrown.hpp"
 
 using namespace omni::drivers;
 using namespace std::chrono_literals;
 
 namespace {
 std::string error_of(const std::string& uri) {
-  try {
-    parse_genicam_uri(uri);
-  } catch (const omni::InvalidArgument& e) {
-    return e.what();
-  }
-  return "";
+  return omni::test::error_message<omni::InvalidArgument>([&] { parse_genicam_uri(uri); });
 }
 }  // namespace
 

@@ -14,6 +14,7 @@
 #include "plugin/session/rig_instrument.hpp"
 #include "plugin/session/session.hpp"
 #include "tests/support/test_files.hpp"
+#include "tests/support/thrown.hpp"
 
 namespace {
 
@@ -29,12 +30,7 @@ std::string write_config(const std::string& name, const std::string& text) {
 }
 
 std::string error_of(const std::string& path) {
-  try {
-    omni::load_session_config(path);
-  } catch (const omni::FormatError& e) {
-    return e.what();
-  }
-  return "";
+  return omni::test::error_message<omni::FormatError>([&] { omni::load_session_config(path); });
 }
 
 // The shipped simulated paper-2024 session with its paths made absolute, to be edited and
