@@ -13,14 +13,12 @@
 #include "plugin/session/fake_instrument.hpp"
 #include "plugin/session/rig_instrument.hpp"
 #include "plugin/session/session.hpp"
+#include "tests/support/test_files.hpp"
+#include "tests/support/thrown.hpp"
 
 namespace {
 
-std::string data_dir() {
-  const char* src = std::getenv("OMNI_SOURCE_DIR");
-  REQUIRE(src != nullptr);
-  return std::string(src) + "/tests/plugin/data";
-}
+std::string data_dir() { return omni::test::source_path("tests/plugin/data"); }
 
 // Writes a config into a fresh temporary folder and returns its path.
 std::string write_config(const std::string& name, const std::string& text) {
@@ -32,12 +30,7 @@ std::string write_config(const std::string& name, const std::string& text) {
 }
 
 std::string error_of(const std::string& path) {
-  try {
-    omni::load_session_config(path);
-  } catch (const omni::FormatError& e) {
-    return e.what();
-  }
-  return "";
+  return omni::test::error_message<omni::FormatError>([&] { omni::load_session_config(path); });
 }
 
 // The shipped simulated paper-2024 session with its paths made absolute, to be edited and
