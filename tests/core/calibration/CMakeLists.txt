@@ -1,5 +1,6 @@
-# Point-level synthetic rig shared by the calibration/measurement tests and the benchmark.
-add_library(omni_calib_testkit STATIC testkit/synthetic_rig.cpp)
+# Point-level synthetic rig and rendered-board helpers shared by the calibration/measurement tests
+# and the benchmarks.
+add_library(omni_calib_testkit STATIC testkit/synthetic_rig.cpp testkit/rendered_boards.cpp)
 target_include_directories(omni_calib_testkit PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omni_calib_testkit PUBLIC omni::calibration)
 omni_target_options(omni_calib_testkit)
@@ -24,4 +25,6 @@ omni_add_test(calibration_intrinsics_frames_test SOURCES intrinsics_frames_test.
 omni_add_test(calibration_grid36_test SOURCES grid36_test.cpp
   LINK omni::calibration opencv_imgproc opencv_calib3d)
 omni_add_test(calibration_circle_bias_test SOURCES circle_bias_calibration_test.cpp
-  LINK omni::calibration omni::sim)
+  LINK omni_calib_testkit omni::sim)
+omni_add_test(calibration_intrinsics_coverage_test SOURCES intrinsics_coverage_test.cpp
+  LINK omni_calib_testkit omni::sim LABELS slow)

@@ -12,33 +12,16 @@
 #include "core/sim/render.hpp"
 #include "core/vision/circle_bias.hpp"
 #include "core/vision/circle_grid.hpp"
+#include "tests/core/calibration/testkit/rendered_boards.hpp"
 
 using namespace omni;
 
 namespace {
 
 // A 7×9 grid of 12 mm dots at 20 mm pitch, drawn without a cue.
-DotTarget plain_grid() {
-  DotTarget t;
-  t.rows = 7;
-  t.cols = 9;
-  t.pitch_m = 0.02;
-  t.dot_diameter_m = 0.012;
-  t.cue_dots.clear();
-  t.cue_dot_diameter_m = t.dot_diameter_m;
-  t.margin_m = 0.02;
-  return t;
-}
+DotTarget plain_grid() { return testkit::plain_circle_grid(7, 9, 0.02, 0.012); }
 
-// The circle grid the detector is given for a dot target.
-vision::CircleGrid circle_grid_of(const DotTarget& target) {
-  vision::CircleGrid grid;
-  grid.rows = target.rows;
-  grid.cols = target.cols;
-  grid.pitch_m = target.pitch_m;
-  grid.diameter_m = target.dot_diameter_m;
-  return grid;
-}
+using testkit::circle_grid_of;
 
 // The index of the true image of a circle centre nearest a detected centre: the dot it belongs to.
 size_t nearest(const std::vector<vpImagePoint>& truth, const Eigen::Vector2d& m) {
