@@ -33,6 +33,19 @@
 // Speed: *_calibration_s, the mean wall time per set of 10 VGA images of the calibration alone
 // (from the centres), *_detect_s of the centres' detection, measured side by side on the same
 // images (ratio_calibration_s_vs_opencv, ratio_total_s_vs_opencv).
+// Uncertainty (docs/calibration.md "Uncertainty of the intrinsics"): per draw, whether each of
+// ours' five parameters is within ±1.96σ of the truth (σ from IntrinsicsResult::covariance) and
+// the NEES eᵀC⁻¹e: ours_param_coverage95 (pooled over the parameters and draws, nominal 0.95),
+// ours_coverage95_{px,py,u0,v0,kud}, ours_nees5_mean (expect 5), ours_coverage_samples (5 per
+// draw), ours_coverage_draws, per level too; the same on rendered checkerboards (9×6 inner
+// corners, 20 mm squares, tilts 10–40°, detect_checkerboard_corners) with the prefix
+// ours_checkerboard_.
+// 5 MP speed: 10 views rendered at 2592×1944 of the circle grid (keys *_5mp) and of the
+// checkerboard (*_5mp_checkerboard), detected and calibrated ours and OpenCV's way (OpenCV's
+// checkerboard: findChessboardCorners at full resolution and cornerSubPix): ours_detect_s_5mp,
+// opencv_detect_s_5mp, ours_calibration_s_5mp, opencv_calibration_s_5mp per set of 10 images,
+// ratio_{detect,calibration,total}_s_vs_opencv_5mp.
+// --quick: 2 draws per level (6 circle sets, 6 checkerboard sets) and the two 5 MP sets.
 // It measures; it never asserts.
 #include <visp3/vision/vpCalibration.h>
 
@@ -41,17 +54,21 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "core/calibration/intrinsics.hpp"
 #include "core/sim/render.hpp"
+#include "core/vision/checkerboard_detect.hpp"
 #include "core/vision/circle_grid.hpp"
 #include "core/vision/visp_camera.hpp"
 #include "tests/bench/bench_main.hpp"
+#include "tests/core/calibration/testkit/rendered_boards.hpp"
 
 using namespace omni;
 
@@ -63,19 +80,13 @@ double since(Clock::time_point t0) {
 }
 
 constexpr unsigned kWidth = 640, kHeight = 480;
-constexpr int kViews = 10;
 
-DotTarget plain_grid() {
-  DotTarget t;
-  t.rows = 7;
-  t.cols = 9;
-  t.pitch_m = 0.02;
-  t.dot_diameter_m = 0.012;
-  t.cue_dots.clear();
-  t.cue_dot_diameter_m = t.dot_diameter_m;
-  t.margin_m = 0.02;
-  return t;
+// The image's pixels as an OpenCV matrix (no copy).
+cv::Mat as_mat(const vpImage<unsigned char>& image) {
+  return cv::Mat(static_cast<int>(image.getHeight()), static_cast<int>(image.getWidth()), CV_8UC1,
+                 const_cast<unsigned char*>(image.bitmap));
 }
+constexpr int kViews = 10;
 
 // The five compared parameters of one calibration.
 struct Estimate {
@@ -127,7 +138,47 @@ struct CentreErr {
   double rms() const { return n ? std::sqrt(sq / n) : NAN; }
 };
 
+// Monte Carlo check of calibrate_intrinsics' covariance: per draw the error e of (px, py, u0, v0,
+// kud) against the truth, whether each |e_i| is within 1.96·σ_i (the nominal 95 %), and the NEES
+// eᵀC⁻¹e (χ² with 5 degrees of freedom if C is right: mean 5).
+struct Coverage {
+  static constexpr const char* kNames[5] = {"px", "py", "u0", "v0", "kud"};
+  int hits[5] = {0, 0, 0, 0, 0};
+  int draws = 0;
+  double nees_sum = 0;
+  void add(const Estimate& e, const camera::Intrinsicsd& t, const Eigen::Matrix<double, 5, 5>& c) {
+    const Eigen::Matrix<double, 5, 1> err(e.px - t.px, e.py - t.py, e.u0 - t.u0, e.v0 - t.v0,
+                                          e.kud - t.kud);
+    for (int i = 0; i < 5; ++i) hits[i] += std::abs(err[i]) <= 1.96 * std::sqrt(c(i, i));
+    nees_sum += err.dot(c.ldlt().solve(err));
+    ++draws;
+  }
+  void merge(const Coverage& o) {
+    for (int i = 0; i < 5; ++i) hits[i] += o.hits[i];
+    draws += o.draws;
+    nees_sum += o.nees_sum;
+  }
+  double pooled() const {
+    int h = 0;
+    for (int i : hits) h += i;
+    return draws ? static_cast<double>(h) / (5.0 * draws) : NAN;
+  }
+  // Keys `<prefix>param_coverage95`, `<prefix>coverage95_<parameter>`, `<prefix>nees5_mean`,
+  // `<prefix>coverage_samples` (5 per draw), `<prefix>coverage_draws`.
+  void put(nlohmann::json& j, const std::string& prefix, const std::string& suffix) const {
+    j[prefix + "param_coverage95" + suffix] = pooled();
+    for (int i = 0; i < 5; ++i) {
+      j[prefix + "coverage95_" + kNames[i] + suffix] =
+          draws ? static_cast<double>(hits[i]) / draws : NAN;
+    }
+    j[prefix + "nees5_mean" + suffix] = draws ? nees_sum / draws : NAN;
+    j[prefix + "coverage_samples" + suffix] = 5 * draws;
+    j[prefix + "coverage_draws" + suffix] = draws;
+  }
+};
+
 struct Level {
+  Coverage ours_coverage;
   Accum ours, opencv, visp, ours_raw, exact;
   CentreErr ours_raw_centres, ours_centres, opencv_centres;
   int views_used = 0, views_failed = 0, draws = 0;
@@ -136,48 +187,21 @@ struct Level {
   int timed_sets = 0;
 };
 
-// A pose with the tilt `tilt` about a random in-plane axis, every circle at least 12 px inside.
-Rigid3d draw_pose(std::mt19937_64& rng, const camera::Intrinsicsd& cam, const DotTarget& target,
-                  double tilt) {
-  std::uniform_real_distribution<double> unit(0, 1);
-  const Eigen::Vector3d centre = target.centre_in_target();
-  for (int attempt = 0;; ++attempt) {
-    const double phi = 2 * M_PI * unit(rng);
-    const double spin = (unit(rng) - 0.5) * 0.6;
-    const Eigen::Vector3d axis(std::cos(phi), std::sin(phi), 0);
-    const Eigen::Matrix3d r = Eigen::AngleAxisd(tilt, axis).toRotationMatrix() *
-                              Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    const double z = 0.42 + 0.12 * unit(rng);
-    const double u = cam.u0 + (unit(rng) - 0.5) * 240, v = cam.v0 + (unit(rng) - 0.5) * 160;
-    const Eigen::Vector3d at((u - cam.u0) / cam.px * z, (v - cam.v0) / cam.py * z, z);
-    const Rigid3d cam_from_target = make_rigid<double>(r, at - r * centre);
-    bool inside = true;
-    for (const vpImagePoint& p : sim::true_dot_centres(cam, cam_from_target, target)) {
-      if (p.get_u() < 12 || p.get_v() < 12 || p.get_u() > kWidth - 13 || p.get_v() > kHeight - 13)
-        inside = false;
-    }
-    if (inside || attempt > 200) return cam_from_target;
-  }
-}
-
 // Centres labelled by the nearest true image of a circle centre: the board points they belong to.
 void label(const std::vector<Eigen::Vector2d>& found, const std::vector<vpImagePoint>& truth,
            const DotTarget& target, std::vector<Eigen::Vector3d>& points,
            std::vector<Eigen::Vector2d>& pixels, std::vector<Eigen::Vector2d>& true_px) {
+  std::vector<Eigen::Vector2d> truth_px;
+  for (const vpImagePoint& t : truth) truth_px.emplace_back(t.get_u(), t.get_v());
   points.clear();
   pixels.clear();
   true_px.clear();
-  for (const Eigen::Vector2d& m : found) {
-    size_t best = 0;
-    for (size_t l = 1; l < truth.size(); ++l) {
-      if (std::hypot(truth[l].get_u() - m.x(), truth[l].get_v() - m.y()) <
-          std::hypot(truth[best].get_u() - m.x(), truth[best].get_v() - m.y()))
-        best = l;
-    }
-    points.push_back(target.dot_in_target(static_cast<int>(best) / target.cols,
-                                          static_cast<int>(best) % target.cols));
-    pixels.push_back(m);
-    true_px.emplace_back(truth[best].get_u(), truth[best].get_v());
+  const std::vector<size_t> best = testkit::nearest_labels(found, truth_px);
+  for (size_t k = 0; k < found.size(); ++k) {
+    points.push_back(target.dot_in_target(static_cast<int>(best[k]) / target.cols,
+                                          static_cast<int>(best[k]) % target.cols));
+    pixels.push_back(found[k]);
+    true_px.push_back(truth_px[best[k]]);
   }
 }
 
@@ -202,6 +226,7 @@ void put(nlohmann::json& j, const std::string& suffix, const Level& l) {
   j["ours_raw_centre_rms_px" + suffix] = l.ours_raw_centres.rms();
   j["opencv_centre_rms_px" + suffix] = l.opencv_centres.rms();
   j["opencv_centre_max_px" + suffix] = l.opencv_centres.max;
+  l.ours_coverage.put(j, "ours_", suffix);
   j["draws" + suffix] = l.draws;
   j["ours_failed" + suffix] = l.ours.failed;
   j["opencv_failed" + suffix] = l.opencv.failed;
@@ -218,6 +243,245 @@ void merge(Accum& into, const Accum& a) {
   into.failed += a.failed;
 }
 
+// Checkerboards: the same Monte Carlo check of the covariance on corners. Per draw a camera as
+// above and kViews views of a 9×6 (inner corners) board of 20 mm squares tilted by 10–40°,
+// detect_checkerboard_corners, calibrate_intrinsics (no bias correction: a corner's image is the
+// image of the corner).
+Checkerboard coverage_checkerboard() {
+  Checkerboard board;
+  board.inner_cols = 9;
+  board.inner_rows = 6;
+  board.square_m = 0.02;
+  board.margin_m = 0.02;
+  return board;
+}
+
+// The printed squares' outer corners (to keep inside the image) and the inner corners' centre.
+std::vector<Eigen::Vector3d> checkerboard_outline(const Checkerboard& b) {
+  const double s = b.square_m;
+  return {{-s, -s, 0},
+          {b.inner_cols * s, -s, 0},
+          {-s, b.inner_rows * s, 0},
+          {b.inner_cols * s, b.inner_rows * s, 0}};
+}
+
+Eigen::Vector3d checkerboard_centre(const Checkerboard& b) {
+  return {0.5 * (b.inner_cols - 1) * b.square_m, 0.5 * (b.inner_rows - 1) * b.square_m, 0};
+}
+
+Coverage checkerboard_coverage(unsigned long long seed, int draws, int* views_failed) {
+  const Checkerboard board = coverage_checkerboard();
+  const std::vector<Eigen::Vector3d> outline = checkerboard_outline(board);
+  const Eigen::Vector3d centre = checkerboard_centre(board);
+  const std::vector<Eigen::Vector3d> corners = board.corners_in_board();
+  std::mt19937_64 rng(seed * 1000 + 7);
+  std::uniform_real_distribution<double> unit(0, 1);
+  Coverage cov;
+  for (int d = 0; d < draws; ++d) {
+    const camera::Intrinsicsd truth = testkit::random_vga_camera(rng);
+    std::vector<IntrinsicsView> views;
+    for (int v = 0; v < kViews; ++v) {
+      const double tilt = (10 + 30 * unit(rng)) * M_PI / 180;
+      const Rigid3d cam_from_board =
+          testkit::draw_board_pose(rng, truth, outline, centre, tilt, kWidth, kHeight);
+      const auto image =
+          sim::render(truth, kWidth, kHeight, {sim::PlanarObject{cam_from_board, board}},
+                      sim::ImageFormation{}, rng());
+      std::vector<Eigen::Vector2d> found;
+      try {
+        found = vision::detect_checkerboard_corners(image, board).corners_px;
+      } catch (const std::exception&) {
+        ++*views_failed;
+        continue;
+      }
+      std::vector<Eigen::Vector2d> truth_px;
+      for (const Eigen::Vector3d& c : corners)
+        truth_px.push_back(truth.project(cam_from_board * c));
+      IntrinsicsView iv;
+      iv.name = "view" + std::to_string(v);
+      for (size_t k : testkit::nearest_labels(found, truth_px)) iv.points.push_back(corners[k]);
+      iv.pixels = found;
+      views.push_back(iv);
+    }
+    if (views.size() < 3) continue;
+    try {
+      const IntrinsicsResult r = calibrate_intrinsics(views, kWidth, kHeight);
+      cov.add({r.camera.px, r.camera.py, r.camera.u0, r.camera.v0, r.camera.kud, true}, truth,
+              r.covariance);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_intrinsics: checkerboard draw %d: ours failed: %s\n", d,
+                   e.what());
+    }
+  }
+  return cov;
+}
+
+// A board for the 5 MP speed case: its points (board frame), the outline to keep inside the image,
+// its centre, the circle radius (0: corners) and the two detectors (empty: not found).
+struct SpeedBoard {
+  std::vector<Eigen::Vector3d> points, outline;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double circle_radius_m = 0;
+  std::function<sim::PlanarObject(const Rigid3d&)> object;
+  std::function<std::vector<Eigen::Vector2d>(const vpImage<unsigned char>&)> ours, opencv;
+};
+
+// 5 MP speed (issue 13: "10 images of a 5 MP auxiliary camera took 96 s"): kViews views of `board`
+// rendered at 2592×1944 (px = 2000: the circles' images stay within findCirclesGrid's default
+// blob area), detected and calibrated ours and OpenCV's way, timed side by side; keys
+// *_5mp<suffix>, the times per set of kViews images.
+void speed_5mp(unsigned long long seed, const SpeedBoard& board, const std::string& suffix,
+               nlohmann::json& report) {
+  constexpr unsigned kW = 2592, kH = 1944;
+  camera::Intrinsicsd truth;
+  truth.px = 2000;
+  truth.py = 2006;
+  truth.u0 = 1300;
+  truth.v0 = 968;
+  truth.kud = -0.05;
+  truth.kdu = 0;
+  std::mt19937_64 rng(seed * 1000 + 5);
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::vector<IntrinsicsView> ours_views, cv_views;
+  double ours_detect = 0, cv_detect = 0;
+  int failed = 0;
+  for (int v = 0; v < kViews; ++v) {
+    const double tilt = 40 * M_PI / 180 * (0.5 + 0.5 * unit(rng));
+    const Rigid3d cam_from_board =
+        testkit::draw_board_pose(rng, truth, board.outline, board.centre, tilt, kW, kH);
+    const auto image =
+        sim::render(truth, kW, kH, {board.object(cam_from_board)}, sim::ImageFormation{}, rng());
+    std::vector<Eigen::Vector2d> truth_px;
+    for (const Eigen::Vector3d& p : board.points)
+      truth_px.push_back(truth.project(cam_from_board * p));
+    auto t0 = Clock::now();
+    const std::vector<Eigen::Vector2d> ours_c = board.ours(image);
+    ours_detect += since(t0);
+    t0 = Clock::now();
+    const std::vector<Eigen::Vector2d> cv_c = board.opencv(image);
+    cv_detect += since(t0);
+    if (ours_c.empty() || cv_c.empty()) {
+      std::fprintf(stderr, "bench_intrinsics: 5 MP%s view %d: %s\n", suffix.c_str(), v,
+                   ours_c.empty() ? "ours: no board" : "OpenCV: no board");
+      ++failed;
+      continue;
+    }
+    for (const auto* found : {&ours_c, &cv_c}) {
+      IntrinsicsView iv;
+      iv.name = "view" + std::to_string(v);
+      iv.circle_radius_m = board.circle_radius_m;
+      for (size_t k : testkit::nearest_labels(*found, truth_px))
+        iv.points.push_back(board.points[k]);
+      iv.pixels = *found;
+      (found == &ours_c ? ours_views : cv_views).push_back(iv);
+    }
+  }
+  double ours_calib = NAN, cv_calib = NAN;
+  Estimate ours, cvr;
+  if (ours_views.size() >= 3) {
+    auto t0 = Clock::now();
+    try {
+      const IntrinsicsResult r = calibrate_intrinsics(ours_views, kW, kH);
+      ours = {r.camera.px, r.camera.py, r.camera.u0, r.camera.v0, r.camera.kud, true};
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_intrinsics: 5 MP%s: ours failed: %s\n", suffix.c_str(), e.what());
+    }
+    ours_calib = since(t0);
+    std::vector<std::vector<cv::Point3f>> obj;
+    std::vector<std::vector<cv::Point2f>> img;
+    for (const IntrinsicsView& iv : cv_views) {
+      obj.emplace_back();
+      img.emplace_back();
+      for (size_t k = 0; k < iv.points.size(); ++k) {
+        obj.back().emplace_back(static_cast<float>(iv.points[k].x()),
+                                static_cast<float>(iv.points[k].y()), 0.f);
+        img.back().emplace_back(static_cast<float>(iv.pixels[k].x()),
+                                static_cast<float>(iv.pixels[k].y()));
+      }
+    }
+    t0 = Clock::now();
+    cv::Mat k, dist;
+    std::vector<cv::Mat> rv, tv;
+    cv::calibrateCamera(obj, img, cv::Size(kW, kH), k, dist, rv, tv,
+                        cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST);
+    cv_calib = since(t0);
+    cvr = {k.at<double>(0, 0), k.at<double>(1, 1), k.at<double>(0, 2),
+           k.at<double>(1, 2), dist.at<double>(0), true};
+  }
+  const std::string x = "_5mp" + suffix;
+  report["ours_calibration_s" + x] = ours_calib;
+  report["opencv_calibration_s" + x] = cv_calib;
+  report["ours_detect_s" + x] = ours_detect;
+  report["opencv_detect_s" + x] = cv_detect;
+  report["ratio_calibration_s_vs_opencv" + x] = ours_calib / cv_calib;
+  report["ratio_detect_s_vs_opencv" + x] = ours_detect / cv_detect;
+  report["ratio_total_s_vs_opencv" + x] = (ours_calib + ours_detect) / (cv_calib + cv_detect);
+  report["views_used" + x] = static_cast<int>(ours_views.size());
+  report["views_failed" + x] = failed;
+  report["ours_focal_err_px" + x] = ours.ok ? errors(ours, truth).focal : NAN;
+  report["opencv_focal_err_px" + x] = cvr.ok ? errors(cvr, truth).focal : NAN;
+  report["ours_pp_err_px" + x] = ours.ok ? errors(ours, truth).pp : NAN;
+  report["opencv_pp_err_px" + x] = cvr.ok ? errors(cvr, truth).pp : NAN;
+}
+
+// The two 5 MP boards: the circle grid of the VGA draws (ours detect_circle_grid, OpenCV
+// findCirclesGrid) and the 9×6 checkerboard of the coverage check (ours
+// detect_checkerboard_corners, OpenCV findChessboardCorners at full resolution with its default
+// flags and cornerSubPix in an 11×11 window, as OpenCV's calibration sample does).
+void speed_5mp_boards(unsigned long long seed, const DotTarget& target,
+                      const vision::CircleGrid& grid, const Checkerboard& checker,
+                      nlohmann::json& report) {
+  SpeedBoard circles;
+  circles.points = target.dots_in_target();
+  circles.outline = circles.points;
+  circles.centre = target.centre_in_target();
+  circles.circle_radius_m = 0.5 * grid.diameter_m;
+  circles.object = [&](const Rigid3d& m) { return sim::PlanarObject{m, target}; };
+  circles.ours = [&](const vpImage<unsigned char>& image) {
+    try {
+      return vision::detect_circle_grid(image, grid).centres_px;
+    } catch (const std::exception&) {
+      return std::vector<Eigen::Vector2d>{};
+    }
+  };
+  circles.opencv = [&](const vpImage<unsigned char>& image) {
+    const cv::Mat m = as_mat(image);
+    std::vector<cv::Point2f> c;
+    std::vector<Eigen::Vector2d> out;
+    if (cv::findCirclesGrid(m, cv::Size(target.cols, target.rows), c,
+                            cv::CALIB_CB_SYMMETRIC_GRID) &&
+        static_cast<int>(c.size()) == target.num_dots())
+      for (const cv::Point2f& p : c) out.emplace_back(p.x, p.y);
+    return out;
+  };
+  speed_5mp(seed, circles, "", report);
+  SpeedBoard board;
+  board.points = checker.corners_in_board();
+  board.outline = checkerboard_outline(checker);
+  board.centre = checkerboard_centre(checker);
+  board.object = [&](const Rigid3d& m) { return sim::PlanarObject{m, checker}; };
+  board.ours = [&](const vpImage<unsigned char>& image) {
+    try {
+      return vision::detect_checkerboard_corners(image, checker).corners_px;
+    } catch (const std::exception&) {
+      return std::vector<Eigen::Vector2d>{};
+    }
+  };
+  board.opencv = [&](const vpImage<unsigned char>& image) {
+    const cv::Mat m = as_mat(image);
+    std::vector<cv::Point2f> c;
+    std::vector<Eigen::Vector2d> out;
+    if (cv::findChessboardCorners(m, cv::Size(checker.inner_cols, checker.inner_rows), c)) {
+      cv::cornerSubPix(
+          m, c, cv::Size(11, 11), cv::Size(-1, -1),
+          cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001));
+      for (const cv::Point2f& p : c) out.emplace_back(p.x, p.y);
+    }
+    return out;
+  };
+  speed_5mp(seed, board, "_checkerboard", report);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -225,12 +489,8 @@ int main(int argc, char** argv) {
   const int draws = args.frames ? static_cast<int>(*args.frames) : (args.quick ? 2 : 6);
   const unsigned long long seed = args.seed ? *args.seed : 2026;
   const int level_deg[3] = {20, 40, 60};
-  const DotTarget target = plain_grid();
-  vision::CircleGrid grid;
-  grid.rows = target.rows;
-  grid.cols = target.cols;
-  grid.pitch_m = target.pitch_m;
-  grid.diameter_m = target.dot_diameter_m;
+  const DotTarget target = testkit::plain_circle_grid(7, 9, 0.02, 0.012);
+  const vision::CircleGrid grid = testkit::circle_grid_of(target);
   const double radius_m = 0.5 * grid.diameter_m;
 
   nlohmann::json report;
@@ -240,13 +500,7 @@ int main(int argc, char** argv) {
     std::mt19937_64 rng(seed * 1000 + static_cast<unsigned long long>(deg));
     std::uniform_real_distribution<double> unit(0, 1);
     for (int d = 0; d < draws; ++d) {
-      camera::Intrinsicsd truth;
-      truth.px = 750 + 100 * unit(rng);
-      truth.py = truth.px * (0.995 + 0.01 * unit(rng));
-      truth.u0 = 320 + 20 * (unit(rng) - 0.5);
-      truth.v0 = 240 + 20 * (unit(rng) - 0.5);
-      truth.kud = -0.12 + 0.16 * unit(rng);
-      truth.kdu = 0;
+      const camera::Intrinsicsd truth = testkit::random_vga_camera(rng);
       std::vector<IntrinsicsView> ours_views, cv_views;
       std::vector<std::vector<cv::Point3f>> obj;
       std::vector<std::vector<cv::Point2f>> img;
@@ -254,7 +508,8 @@ int main(int argc, char** argv) {
       std::vector<std::vector<Eigen::Vector2d>> ours_true_px;  // per view, per centre
       for (int v = 0; v < kViews; ++v) {
         const double tilt = deg * M_PI / 180 * (0.5 + 0.5 * unit(rng));
-        const Rigid3d cam_from_target = draw_pose(rng, truth, target, tilt);
+        const Rigid3d cam_from_target = testkit::draw_board_pose(
+            rng, truth, target.dots_in_target(), target.centre_in_target(), tilt, kWidth, kHeight);
         const std::vector<sim::PlanarObject> scene{sim::PlanarObject{cam_from_target, target}};
         const auto image = sim::render(truth, kWidth, kHeight, scene, sim::ImageFormation{}, rng());
         const auto tc = sim::true_dot_centres(truth, cam_from_target, target);
@@ -268,8 +523,7 @@ int main(int argc, char** argv) {
           found = false;
         }
         ours_detect += since(t0);
-        const cv::Mat m(static_cast<int>(kHeight), static_cast<int>(kWidth), CV_8UC1,
-                        const_cast<unsigned char*>(image.bitmap));
+        const cv::Mat m = as_mat(image);
         t0 = Clock::now();
         const bool cv_found = cv::findCirclesGrid(m, cv::Size(target.cols, target.rows), cv_c,
                                                   cv::CALIB_CB_SYMMETRIC_GRID);
@@ -317,6 +571,7 @@ int main(int argc, char** argv) {
       try {
         const IntrinsicsResult r = calibrate_intrinsics(ours_views, kWidth, kHeight);
         ours = {r.camera.px, r.camera.py, r.camera.u0, r.camera.v0, r.camera.kud, true};
+        lv.ours_coverage.add(ours, truth, r.covariance);
         for (size_t v = 0; v < ours_views.size(); ++v) {
           for (size_t k = 0; k < ours_true_px[v].size(); ++k) {
             lv.ours_raw_centres.add(ours_views[v].pixels[k] - ours_true_px[v][k]);
@@ -406,6 +661,7 @@ int main(int argc, char** argv) {
                    errors(vr, truth).focal, errors(ours, truth).pp, errors(cvr, truth).pp);
     }
     put(report, "_" + std::to_string(deg) + "deg", lv);
+    all.ours_coverage.merge(lv.ours_coverage);
     merge(all.ours, lv.ours);
     merge(all.opencv, lv.opencv);
     merge(all.visp, lv.visp);
@@ -425,6 +681,10 @@ int main(int argc, char** argv) {
     all.timed_sets += lv.timed_sets;
   }
   put(report, "", all);
+  int checker_failed = 0;
+  checkerboard_coverage(seed, 3 * draws, &checker_failed).put(report, "ours_checkerboard_", "");
+  report["checkerboard_views_failed"] = checker_failed;
+  speed_5mp_boards(seed, target, grid, coverage_checkerboard(), report);
   const double sets = all.timed_sets ? all.timed_sets : NAN;
   report["ours_calibration_s"] = all.ours_calib_s / sets;
   report["opencv_calibration_s"] = all.opencv_calib_s / sets;
