@@ -26,20 +26,6 @@ inline camera::Intrinsicsd wide_camera() {
   return camera::Intrinsicsd{2727.3, 2727.3, 1297.1, 973.4, 0.05, -0.0499};
 }
 
-/// A 7×9 grid of 12 mm dots at 20 mm pitch, drawn without a cue (what a circle-grid
-/// calibration sees).
-inline DotTarget plain_grid() {
-  DotTarget t;
-  t.rows = 7;
-  t.cols = 9;
-  t.pitch_m = 0.02;
-  t.dot_diameter_m = 0.012;
-  t.cue_dots.clear();
-  t.cue_dot_diameter_m = t.dot_diameter_m;
-  t.margin_m = 0.02;
-  return t;
-}
-
 /// Pose of a plane whose point `centre` (in the plane's frame, z = 0) the camera sees at
 /// (x_m, y_m, z_m), tilted by `tilt_rad` about an axis in the plane at `axis_angle_rad` from its
 /// x axis and rotated in-plane by `spin_rad` (about the plane's normal, through `centre`).
