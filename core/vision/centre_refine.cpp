@@ -38,6 +38,22 @@ struct Ellipse {
     x1 = (-B * dy + r) / A;
     return true;
   }
+  // The pixel rows [v0, v1] the scaled ellipse about row cy may reach (one row of slack), within
+  // [0, hi].
+  void rows(double cy, double s, int hi, int& v0, int& v1) const {
+    const double reach = s * std::sqrt(4.0 * A / (A * C - B * B)) + 1;
+    v0 = std::max(0, static_cast<int>(std::ceil(cy - reach)));
+    v1 = std::min(hi, static_cast<int>(std::floor(cy + reach)));
+  }
+  // The pixel columns [u0, u1] of the scaled ellipse about column cx at row offset dy, within
+  // [lo, hi]; false if the row misses it.
+  bool columns(double cx, double dy, double s, int lo, int hi, int& u0, int& u1) const {
+    double x0, x1;
+    if (!span(dy, s, x0, x1)) return false;
+    u0 = std::max(lo, static_cast<int>(std::ceil(cx + x0)));
+    u1 = std::min(hi, static_cast<int>(std::floor(cx + x1)));
+    return true;
+  }
 };
 
 // True when the cut below would keep every ring pixel (no neighbour, board edge or stray mark in
@@ -75,6 +91,84 @@ bool ring_is_clean(const std::vector<float>& resid, double min_resid) {
   return nearer <= mid;
 }
 
+// Pass 3: the centroid of the dot's edge band only. Each pixel's weight is known in expectation
+// away from the edge (1 deeper than `edge_band_px` inside the dot's ellipse, 0 as far outside),
+// so those pixels enter with that value instead of their noisy one, and only the band is
+// measured. A point-symmetric dot (an ellipse, blurred by a symmetric kernel) centred on the
+// band is a fixed point whatever the band's width, so the centre is still the area centroid;
+// the band must only hold the blurred edge (b = 1.5 px is 2.2σ of 0.6 px blur and the pixel).
+// The band's weight is w = (bg − I)/(bg·(1 − dark/bg₀)): the illumination is a gain, so the dark
+// level scales with the background (with bg − dark instead the weight inside the band grows
+// along the gradient and pulls the centre up it). Returns NaN when the band is degenerate.
+Eigen::Vector2d edge_band_centre(const vpImage<unsigned char>& image, Eigen::Vector2d c,
+                                 const Eigen::Matrix2d& moments_px2, const Eigen::Vector3d& plane,
+                                 const Eigen::Vector2d& c0, double dark, const RefineOptions& opt) {
+  const Eigen::Vector2d nan(std::nan(""), std::nan(""));
+  // The moments include the pixel footprint's 1/12 px²; the blur's σ² (unknown here) is left
+  // in, which places the band 2σ²/ρ outwards (0.07 px for a 10 px radius at 0.6 px blur).
+  const Eigen::Matrix2d shape = moments_px2 - Eigen::Matrix2d::Identity() / 12.0;
+  if (!(shape.determinant() > 1e-6) || !(shape.trace() > 0)) return nan;
+  const Ellipse e(shape);
+  if (!(e.rho_min > 0.3)) return nan;
+  const double b = opt.edge_band_px;
+  const double s_out = 1.0 + b / e.rho_min;  // encloses every pixel less than b outside
+  const double s_in = 1.0 - b / e.rho_min;   // inside it every pixel is more than b inside
+  const int W = static_cast<int>(image.getWidth());
+  const int H = static_cast<int>(image.getHeight());
+  const double scale = 1.0 / (1.0 - dark / plane(0));
+  // One round: a band off the centre by δ still gives the centroid up to the blur's tail beyond
+  // b times δ (the pixels it moves over weigh their expectation either way), so no recentring.
+  double sw = 0, su = 0, sv = 0;
+  int v0, v1;
+  e.rows(c.y(), s_out, H - 1, v0, v1);
+  for (int v = v0; v <= v1; ++v) {
+    const double dy = v - c.y();
+    int u0, u1;
+    if (!e.columns(c.x(), dy, s_out, 0, W - 1, u0, u1)) continue;
+    const unsigned char* row = image[static_cast<unsigned>(v)];
+    const double bg_row = plane(0) + plane(2) * (v - c0.y());
+    // Deep inside (within the ellipse scaled by s_in, at least b from its edge) every pixel
+    // weighs 1: that run's sums in closed form, no pixel read.
+    int i0 = u1 + 1, i1 = u1;
+    double rw = 0, rwu = 0;
+    if (s_in > 0 && e.columns(c.x(), dy, s_in, u0, u1, i0, i1)) {
+      if (i1 >= i0) {
+        const double n = i1 - i0 + 1;
+        rw = n;
+        rwu = n * (0.5 * (i0 + i1) - c.x());
+      } else {
+        i0 = u1 + 1;
+        i1 = u1;
+      }
+    }
+    auto add = [&](int u) {
+      const double dx = u - c.x();
+      // Distance to the ellipse q = 1 to first order, (f − 1)/|∇f| with f = √q, ∇q = M·d/2:
+      // exact for a circle, and even in d, so the band stays point-symmetric about c.
+      const double q = e.q(dx, dy);
+      const double gx = e.A * dx + e.B * dy, gy = e.B * dx + e.C * dy;
+      const double g = std::sqrt(gx * gx + gy * gy);
+      const double f = std::sqrt(q);
+      const double dist = g > 0 ? 4.0 * f * (f - 1.0) / g : -1e30;
+      if (dist >= b) return;
+      double w = 1.0;
+      if (dist > -b) {
+        const double bg = bg_row + plane(1) * (u - c0.x());
+        w = (bg - row[u]) / bg * scale;
+      }
+      rw += w;
+      rwu += w * dx;
+    };
+    for (int u = u0; u < std::min(i0, u1 + 1); ++u) add(u);
+    for (int u = std::max(i1 + 1, i0); u <= u1; ++u) add(u);
+    sw += rw;
+    su += rwu;
+    sv += rw * dy;
+  }
+  if (!(sw > 1.0)) return nan;
+  return c + Eigen::Vector2d(su / sw, sv / sw);
+}
+
 RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
                        const Eigen::Matrix2d& cov_px2, const RefineOptions& opt) {
   RefinedDot out;
@@ -91,7 +185,6 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
   const int H = static_cast<int>(image.getHeight());
   // The dot and its blurred edge must lie inside the image; the weighting window and the
   // background ring are clipped to it (what is cut is background, weight ≈ 0).
-  const double reach_v = s_ring1 * std::sqrt(4.0 * e.A / (e.A * e.C - e.B * e.B)) + 1;
   const double win_v = (1.0 + mm) * std::sqrt(4.0 * e.A / (e.A * e.C - e.B * e.B)) + 1;
   const double win_u = (1.0 + mm) * std::sqrt(4.0 * e.C / (e.A * e.C - e.B * e.B)) + 1;
   auto inside_image = [&](const Eigen::Vector2d& p) {
@@ -111,15 +204,13 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
   ring.clear();
   double dark_sum = 0, dark_n = 0;
   {
-    const int v0 = std::max(0, static_cast<int>(std::ceil(c.y() - reach_v)));
-    const int v1 = std::min(H - 1, static_cast<int>(std::floor(c.y() + reach_v)));
+    int v0, v1;
+    e.rows(c.y(), s_ring1, H - 1, v0, v1);
     const double core2 = s_core * s_core, ring02 = s_ring0 * s_ring0;
     for (int v = v0; v <= v1; ++v) {
       const double dy = v - c.y();
-      double x0, x1;
-      if (!e.span(dy, s_ring1, x0, x1)) continue;
-      const int u0 = std::max(0, static_cast<int>(std::ceil(c.x() + x0)));
-      const int u1 = std::min(W - 1, static_cast<int>(std::floor(c.x() + x1)));
+      int u0, u1;
+      if (!e.columns(c.x(), dy, s_ring1, 0, W - 1, u0, u1)) continue;
       const unsigned char* row = image[static_cast<unsigned>(v)];
       const double qa = 0.25 * e.A, qb = 0.5 * e.B * dy, qc = 0.25 * e.C * dy * dy;
       for (int u = u0; u <= u1; ++u) {
@@ -194,23 +285,20 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
   const double dark = dark_sum / dark_n;
   out.contrast = plane(0) - dark;
   if (!(out.contrast >= opt.min_contrast)) return out;
+  // The plane stays fixed, expressed about the first centre c0.
+  const Eigen::Vector2d c0 = c;
   {
-    // Pass 2: weighted moments over the window, recentred each round; the plane stays fixed
-    // (expressed about the first centre c0).
-    const Eigen::Vector2d c0 = c;
+    // Pass 2: weighted moments over the window, recentred each round.
     Eigen::Matrix2d cov = cov_px2;
     for (int iter = 0; iter < std::max(1, opt.iterations); ++iter) {
       if (!inside_image(c)) return out;
       double sw = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
-      const double reach_w_v = s_win * std::sqrt(4.0 * e.A / (e.A * e.C - e.B * e.B)) + 1;
-      const int w0 = std::max(0, static_cast<int>(std::ceil(c.y() - reach_w_v)));
-      const int w1 = std::min(H - 1, static_cast<int>(std::floor(c.y() + reach_w_v)));
+      int w0, w1;
+      e.rows(c.y(), s_win, H - 1, w0, w1);
       for (int v = w0; v <= w1; ++v) {
         const double dy = v - c.y();
-        double x0, x1;
-        if (!e.span(dy, s_win, x0, x1)) continue;
-        const int u0 = std::max(0, static_cast<int>(std::ceil(c.x() + x0)));
-        const int u1 = std::min(W - 1, static_cast<int>(std::floor(c.x() + x1)));
+        int u0, u1;
+        if (!e.columns(c.x(), dy, s_win, 0, W - 1, u0, u1)) continue;
         const unsigned char* row = image[static_cast<unsigned>(v)];
         const double bg_row = plane(0) + plane(2) * (v - c0.y());
         double rw = 0, rwu = 0, rwuu = 0;
@@ -238,6 +326,10 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
     }
     out.cov_px2 = cov.determinant() > 0.25 * cov_px2.determinant() ? cov : cov_px2;
   }
+  if (opt.edge_band_px > 0) {
+    const Eigen::Vector2d cb = edge_band_centre(image, c, out.cov_px2, plane, c0, dark, opt);
+    if (cb.allFinite()) c = cb;
+  }
   out.centre_px = c;
   out.ok = true;
   return out;
@@ -254,6 +346,8 @@ void RefineOptions::check() const {
   if (!(core_scale > 0 && core_scale < inner_scale))
     throw InvalidArgument("RefineOptions.core_scale must be in (0, inner_scale)");
   if (iterations < 1) throw InvalidArgument("RefineOptions.iterations must be >= 1");
+  if (!(edge_band_px >= 0 && edge_band_px <= margin_px))
+    throw InvalidArgument("RefineOptions.edge_band_px must be in [0, margin_px]");
   if (!(min_contrast > 0)) throw InvalidArgument("RefineOptions.min_contrast must be > 0");
 }
 

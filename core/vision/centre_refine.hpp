@@ -9,8 +9,11 @@
 // is the mean of the core (within `core_scale`). Each window pixel weighs w = (I_bg − I)/(I_bg −
 // I_dark), not clamped, so noise does not bias the sum. The centre is the w-weighted centroid (the
 // area centroid of the dot's image: blur and the pixel footprint leave it unchanged), the area Σw;
-// the window follows the centre for `iterations` rounds. Pixel coordinates: u = column, v = row,
-// integer at pixel centres.
+// the window follows the centre for `iterations` rounds. The area and the second moments stay
+// those of the window; with `edge_band_px` > 0 the centre is then the same area centroid from the
+// dot's edge band only (the pixels deeper inside weigh 1, those further out 0, their expected
+// weights, so their noise drops out: half the centre noise at 2 grey). Pixel coordinates:
+// u = column, v = row, integer at pixel centres.
 #pragma once
 
 #include <visp3/core/vpImage.h>
@@ -27,6 +30,11 @@ struct RefineOptions {
   double core_scale = 0.5;     ///< core for the dark level (× ellipse)
   int iterations = 3;          ///< window recentring rounds (stops early below 1e-3 px)
   double min_contrast = 20.0;  ///< background − dark below this [grey]: not a dot
+  /// > 0: the centre is the centroid of the dot's edge band (this many px either side of the
+  /// ellipse), the pixels beyond it weighing their expected 1 (inside) or 0 (outside); the band
+  /// must hold the blurred edge (1.5 px: 2.2σ of 0.6 px blur with the pixel). 0: the window's
+  /// centroid. At most `margin_px`.
+  double edge_band_px = 1.5;
   /// Throws InvalidArgument naming the bad field.
   void check() const;
 };

@@ -93,6 +93,42 @@ TEST_CASE("reference view at 1.5 m: all 49 dots, ordered, centre rms <= 0.02 px"
   CHECK(r.centre_rms_px <= 0.02);
 }
 
+// The centre from the dot's edge band (RefineOptions::edge_band_px, docs/vision.md "Detection"
+// step 3): against the window's centroid on the same images, less noise and no bias.
+TEST_CASE("the edge-band centre: half the window centroid's error, unbiased", "[dots][band]") {
+  const auto cam = test::paper_camera();
+  const DotTarget t;
+  DetectOptions window;
+  window.refine.edge_band_px = 0;
+  double s_band = 0, s_window = 0;
+  for (int k = 0; k < 4; ++k) {
+    const Rigid3d pose = view(t, 1.5 + 0.15 * k, 0.35 - 0.2 * k, 0.3, 0.2 * k, 0.01, -0.02);
+    const Result band = run(cam, test::kPaperWidth, test::kPaperHeight, t, pose, 40 + k);
+    const Result win =
+        run(cam, test::kPaperWidth, test::kPaperHeight, t, pose, 40 + k, {}, {}, window);
+    REQUIRE(band.obs.dots_used == 49);
+    REQUIRE(win.obs.dots_used == 49);
+    s_band += band.centre_rms_px * band.centre_rms_px;
+    s_window += win.centre_rms_px * win.centre_rms_px;
+  }
+  const double rms_band = std::sqrt(s_band / 4), rms_window = std::sqrt(s_window / 4);
+  WARN("centre rms over 4 views: edge band " << rms_band << " px, window " << rms_window << " px");
+  CHECK(rms_band < 0.7 * rms_window);
+  // Without noise what is left is the bias: far below the noise's share.
+  sim::ImageFormation clean;
+  clean.noise_sigma_grey = 0;
+  const Result r0 = run(cam, test::kPaperWidth, test::kPaperHeight, t,
+                        view(t, 1.5, 0.35, 0.3, 0.2, 0.01, -0.02), 40, clean);
+  WARN("without noise: edge band centre rms " << r0.centre_rms_px << " px");
+  CHECK(r0.centre_rms_px < 0.003);
+  // The band must fit inside the window's margin.
+  RefineOptions bad;
+  bad.edge_band_px = bad.margin_px + 0.1;
+  CHECK_THROWS_AS(bad.check(), InvalidArgument);
+  bad.edge_band_px = -1;
+  CHECK_THROWS_AS(bad.check(), InvalidArgument);
+}
+
 namespace {
 
 // An object laid on the target's face, `lift_m` towards the camera, centred at target (x, y).
