@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -572,30 +573,34 @@ void solve_robust(BundleProblem* bp, const BundleOptions& options, Calibration* 
   }
 }
 
-Calibration::Covariance model_covariance(ceres::Problem* problem, const ModelBlocks& b,
+Calibration::Covariance model_covariance(const NormalSummary& ns, const ModelBlocks& b,
                                          const std::string& weakest, BundleReport* report) {
   const auto t0 = std::chrono::steady_clock::now();
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::SPARSE_QR;
-  co.num_threads = 1;  // a fixed order of summation, as the solver's
-  co.apply_loss_function = false;
-  ceres::Covariance cov(co);
-  const std::vector<const double*> blocks = b.ordered();
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (size_t i = 0; i < blocks.size(); ++i)
-    for (size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
-  if (!cov.Compute(pairs, problem)) {
+  // S⁻¹ of the normal equations, in our own column order. (Ceres's Covariance orders the
+  // parameter blocks by their addresses, so its rounding followed the heap's layout, which
+  // changes with the threads' timing: two runs on the same data differed in the 13th digit.)
+  if (!ns.positive_definite) {
     throw CalibrationError(
         "bundle calibration: the normal matrix is singular, some parameter is not observable "
         "from these data (too small an angle range, too few views, collinear views or a single "
         "static pose); its weakest direction: " +
         weakest);
   }
-  Eigen::Matrix<double, 18, 18, Eigen::RowMajor> out;
-  if (!cov.GetCovarianceMatrixInTangentSpace(blocks, out.data())) {
-    throw CalibrationError("bundle calibration: covariance extraction failed");
+  const std::vector<const double*> blocks = b.ordered();
+  constexpr int kTangent[6] = {4, 4, 1, 4, 1, 4};  // axis lines, scales, harmonics
+  std::vector<std::pair<int, int>> where;          // per block: (row in the 18, column of S or -1)
+  for (size_t k = 0, row = 0; k < blocks.size(); row += kTangent[k], ++k) {
+    const auto it = ns.column_of.find(blocks[k]);  // a block held constant has no column
+    where.emplace_back(static_cast<int>(row), it == ns.column_of.end() ? -1 : it->second);
   }
-  Calibration::Covariance c = out;
+  Calibration::Covariance c = Calibration::Covariance::Zero();
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    for (size_t j = 0; j < blocks.size(); ++j) {
+      if (where[i].second < 0 || where[j].second < 0) continue;
+      c.block(where[i].first, where[j].first, kTangent[i], kTangent[j]) =
+          ns.reduced_inverse.block(where[i].second, where[j].second, kTangent[i], kTangent[j]);
+    }
+  }
   if (!c.allFinite()) {
     throw CalibrationError("bundle calibration: the covariance is not finite (unobservable data)");
   }
@@ -712,7 +717,7 @@ void finish_calibration(BundleProblem* bp, const std::vector<std::array<double, 
     for (const auto& c : corrections) report->view_corrections_rad.emplace_back(c[0], c[1]);
   }
   if (!options.compute_covariance) return;  // no covariance, no gates (status not checked)
-  out->covariance = model_covariance(&bp->problem, bp->model, weak.words, report);
+  out->covariance = model_covariance(ns, bp->model, weak.words, report);
   assess_quality(out, weak.sigma_inflation, weak.words, -1.0, bp->unsettled, options.quality);
   // The restart costs one more solve: only for a calibration that passed everything else.
   if (options.quality.check_restart && !out->quality.failed()) {

@@ -381,9 +381,12 @@ void report_poses(const InsideOutBlocks& nb, BundleReport* report);
 void solve_robust(BundleProblem* bp, const BundleOptions& options, Calibration* out,
                   BundleReport* report);
 
-/// The 18×18 covariance of the model blocks (tangent space, Calibration's order); refuses a
+struct NormalSummary;  // normal_equations.hpp
+
+/// The 18×18 covariance of the model blocks (tangent space, Calibration's order) from the normal
+/// equations' S⁻¹ (normal_equations.hpp; blocks held constant: zero); refuses a
 /// singular normal matrix (CalibrationError naming `weakest`, the weakest direction in words).
-Calibration::Covariance model_covariance(ceres::Problem* problem, const ModelBlocks& b,
+Calibration::Covariance model_covariance(const NormalSummary& ns, const ModelBlocks& b,
                                          const std::string& weakest, BundleReport* report);
 
 /// The quality gates (calibration_quality.cpp): fills cal->quality from its covariance, valid

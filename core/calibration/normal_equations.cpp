@@ -270,6 +270,8 @@ NormalSummary summarise_normal_equations(const BundleProblem& bp, int threads) {
   const Eigen::MatrixXd s_inv = llt.solve(Eigen::MatrixXd::Identity(nr, nr));
   if (!s_inv.allFinite()) return s;
   s.positive_definite = true;
+  s.reduced_inverse = s_inv;
+  s.column_of = cols.rest_offset;
   std::vector<Eigen::Matrix2d> p_ii(nc);
   std::vector<RowMatrix> p_ix(nc);
   for (size_t i = 0; i < nc; ++i) {

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,12 @@ struct NormalSummary {
   std::vector<double> pixel_sq_in, pixel_rows_in;
   double prior_sq[2] = {0, 0}, prior_rows[2] = {0, 0}, prior_trace[2] = {0, 0};  ///< pan, tilt
   double prior_sq_in[2] = {0, 0}, prior_rows_in[2] = {0, 0};
-  Eigen::MatrixXd reduced;          ///< S over the non-correction parameters (tangent space)
+  Eigen::MatrixXd reduced;  ///< S over the non-correction parameters (tangent space)
+  /// S⁻¹: the covariance of those parameters (tangent space), in a fixed column order (the model's
+  /// blocks first, ModelBlocks::ordered()); filled when positive_definite.
+  Eigen::MatrixXd reduced_inverse;
+  std::map<const double*, int>
+      column_of;                    ///< each non-constant, non-correction block's first column
   std::vector<std::string> labels;  ///< per column of S, in words
 };
 
