@@ -235,16 +235,6 @@ void plan_v7(Planner& p, std::vector<PlannedFrame>* out) {
 
 }  // namespace
 
-Eigen::Matrix3d facing_rotation(const Eigen::Vector3d& dir) {
-  const Eigen::Vector3d z = dir.normalized();
-  const Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z).normalized();
-  Eigen::Matrix3d r;
-  r.col(0) = x;
-  r.col(1) = z.cross(x);
-  r.col(2) = z;
-  return r;
-}
-
 Eigen::Vector3d ideal_direction(double pan_rad, double elevation_rad) {
   return {std::sin(pan_rad) * std::cos(elevation_rad), -std::sin(elevation_rad),
           std::cos(pan_rad) * std::cos(elevation_rad)};

@@ -62,8 +62,17 @@ double encoder_reading(const EncoderModel& model, const EncoderNoise& noise, dou
                        double normal01);
 
 /// Rotation of a target facing the station: z (into the board) along `dir`, x horizontal to the
-/// right as seen from the station, y = z × x (down-ish). `dir` must not be vertical.
-Eigen::Matrix3d facing_rotation(const Eigen::Vector3d& dir);
+/// right as seen from the station, y = z × x (down-ish). `dir` must not be vertical. Inline:
+/// the trajectory reader (plugin/tracking) uses it without linking the simulation.
+inline Eigen::Matrix3d facing_rotation(const Eigen::Vector3d& dir) {
+  const Eigen::Vector3d z = dir.normalized();
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z).normalized();
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = z.cross(x);
+  r.col(2) = z;
+  return r;
+}
 
 /// The direction in R of pan `pan_rad` to the right (+x) and elevation `elevation_rad` up (−y)
 /// for ideal axes [rad].

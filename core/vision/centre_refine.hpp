@@ -22,6 +22,12 @@
 
 namespace omni::vision {
 
+/// The edge band of circle-grid intrinsics calibration (detect_circle_grid): half the window
+/// centroid's noise at the blur it was measured at (docs/vision.md "Detection" step 3). Not the
+/// main path's default: on a random rig with 1.07 px of blur it made the measured points
+/// overconfident (docs/accuracy.md "Random rigs").
+constexpr double kCircleGridEdgeBandPx = 1.5;
+
 struct RefineOptions {
   double inner_scale = 1.2;    ///< window = this × the dot ellipse, + blur margin
   double margin_px = 2.2;      ///< added to the window radius (blur, edge pixels)
@@ -32,9 +38,10 @@ struct RefineOptions {
   double min_contrast = 20.0;  ///< background − dark below this [grey]: not a dot
   /// > 0: the centre is the centroid of the dot's edge band (this many px either side of the
   /// ellipse), the pixels beyond it weighing their expected 1 (inside) or 0 (outside); the band
-  /// must hold the blurred edge (1.5 px: 2.2σ of 0.6 px blur with the pixel). 0: the window's
-  /// centroid. At most `margin_px`.
-  double edge_band_px = 1.5;
+  /// must hold the blurred edge (1.5 px: 2.2σ of 0.6 px blur with the pixel), or it cuts it and
+  /// biases the centre. 0 (the default, the dot target's detection on every rig): the window's
+  /// centroid. Circle-grid calibration uses kCircleGridEdgeBandPx. At most `margin_px`.
+  double edge_band_px = 0;
   /// Throws InvalidArgument naming the bad field.
   void check() const;
 };

@@ -79,7 +79,9 @@ CircleGridCentres detect_circle_grid(const vpImage<unsigned char>& image, const 
                               std::to_string(k % grid.cols) + " near (" + std::to_string(c.x()) +
                               ", " + std::to_string(c.y()) + ") px";
     if (!best) throw NotVisibleError(what + " grid: " + where + ": no dark blob there");
-    const RefinedDot rd = refine_dot(image, best->centre_px, best->cov_px2);
+    RefineOptions refine;
+    refine.edge_band_px = kCircleGridEdgeBandPx;
+    const RefinedDot rd = refine_dot(image, best->centre_px, best->cov_px2, refine);
     if (!rd.ok) throw NotVisibleError(what + " grid: " + where + ": centre not refined");
     out.max_refine_shift_px = std::max(out.max_refine_shift_px, (rd.centre_px - c).norm());
     out.centres_px.push_back(rd.centre_px);

@@ -100,10 +100,13 @@ TEST_CASE("the edge-band centre: half the window centroid's error, unbiased", "[
   const DotTarget t;
   DetectOptions window;
   window.refine.edge_band_px = 0;
+  DetectOptions band_options;
+  band_options.refine.edge_band_px = kCircleGridEdgeBandPx;
   double s_band = 0, s_window = 0;
   for (int k = 0; k < 4; ++k) {
     const Rigid3d pose = view(t, 1.5 + 0.15 * k, 0.35 - 0.2 * k, 0.3, 0.2 * k, 0.01, -0.02);
-    const Result band = run(cam, test::kPaperWidth, test::kPaperHeight, t, pose, 40 + k);
+    const Result band =
+        run(cam, test::kPaperWidth, test::kPaperHeight, t, pose, 40 + k, {}, {}, band_options);
     const Result win =
         run(cam, test::kPaperWidth, test::kPaperHeight, t, pose, 40 + k, {}, {}, window);
     REQUIRE(band.obs.dots_used == 49);
@@ -118,7 +121,7 @@ TEST_CASE("the edge-band centre: half the window centroid's error, unbiased", "[
   sim::ImageFormation clean;
   clean.noise_sigma_grey = 0;
   const Result r0 = run(cam, test::kPaperWidth, test::kPaperHeight, t,
-                        view(t, 1.5, 0.35, 0.3, 0.2, 0.01, -0.02), 40, clean);
+                        view(t, 1.5, 0.35, 0.3, 0.2, 0.01, -0.02), 40, clean, {}, band_options);
   WARN("without noise: edge band centre rms " << r0.centre_rms_px << " px");
   CHECK(r0.centre_rms_px < 0.003);
   // The band must fit inside the window's margin.
