@@ -2,6 +2,8 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 
@@ -40,22 +42,51 @@ int add_residuals(const std::vector<IntrinsicsView>& views, double* k,
   return n_res;
 }
 
-// σ̂²·(JᵀJ)⁻¹ of the intrinsics block, σ̂² = Σe²/(residuals − parameters).
-Eigen::Matrix<double, 5, 5> covariance_of(ceres::Problem& problem, const double* k, double sq_sum,
-                                          int n_res, size_t n_views) {
-  const int n_par = 5 + 6 * static_cast<int>(n_views);
+// σ̂²·(JᵀJ)⁻¹ of the intrinsics block, σ̂² = Σe²/(residuals − parameters). J is evaluated with
+// its columns in our own order (k, then each view's pose): ceres::Covariance orders the blocks
+// by their addresses, and so rounds differently from one heap layout to the next.
+Eigen::Matrix<double, 5, 5> covariance_of(ceres::Problem& problem, double* k,
+                                          std::vector<std::array<double, 6>>& poses, double sq_sum,
+                                          int n_res) {
+  const int n_par = 5 + 6 * static_cast<int>(poses.size());
   const double sigma2 = n_res > n_par ? sq_sum / (n_res - n_par) : 0.0;
-  ceres::Covariance::Options co;
-  ceres::Covariance cov(co);
-  std::vector<std::pair<const double*, const double*>> blocks{{k, k}};
-  if (!cov.Compute(blocks, &problem)) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks.push_back(k);
+  for (auto& pose : poses) eo.parameter_blocks.push_back(pose.data());
+  eo.apply_loss_function = false;
+  ceres::CRSMatrix crs;
+  problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs);
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(n_par, n_par);
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) {
+      for (int j = crs.rows[r]; j < crs.rows[r + 1]; ++j) {
+        jtj(crs.cols[i], crs.cols[j]) += crs.values[i] * crs.values[j];
+      }
+    }
+  }
+  // Not observable: a direction of (near) zero information after Jacobi scaling (pixels, metres
+  // and radians differ by ten orders of magnitude here), below Ceres's default
+  // min_reciprocal_condition_number (1e-14).
+  const Eigen::VectorXd d = jtj.diagonal();
+  if (!(d.minCoeff() > 0)) {
     throw CalibrationError(
         "intrinsics: the intrinsics are not observable from these images (vary the board's "
         "tilt and position)");
   }
-  Eigen::Matrix<double, 5, 5, Eigen::RowMajor> c;
-  cov.GetCovarianceBlock(k, k, c.data());
-  return c * sigma2;
+  const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd scaled = s.asDiagonal() * jtj * s.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+  const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
+  if (eig.info() != Eigen::Success || !(hi > 0) || !(lo > 1e-14 * hi)) {
+    throw CalibrationError(
+        "intrinsics: the intrinsics are not observable from these images (vary the board's "
+        "tilt and position)");
+  }
+  const Eigen::MatrixXd inv = s.asDiagonal() *
+                              (eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+                               eig.eigenvectors().transpose()) *
+                              s.asDiagonal();
+  return inv.topLeftCorner<5, 5>() * sigma2;
 }
 
 IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsigned width,
@@ -172,7 +203,7 @@ IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsign
     out.cam_from_board.push_back(pose_from_parameters(poses[v].data()));
   }
   out.rms_px = std::sqrt(total / (n_res / 2));
-  out.covariance = covariance_of(problem, k, total, n_res, views.size());
+  out.covariance = covariance_of(problem, k, poses, total, n_res);
   return out;
 }
 
@@ -280,7 +311,7 @@ Eigen::Matrix<double, 5, 5> intrinsics_covariance(const std::vector<IntrinsicsVi
       total += (camera.project(cam_from_board[v] * views[v].points[p]) - views[v].pixels[p])
                    .squaredNorm();
     }
-  return covariance_of(problem, k, total, n_res, views.size());
+  return covariance_of(problem, k, poses, total, n_res);
 }
 
 }  // namespace omni
