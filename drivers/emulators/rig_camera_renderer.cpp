@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "core/common/error.hpp"
@@ -60,62 +61,104 @@ RigCameraRenderer::Window RigCameraRenderer::window_of(const Rigid3d& cam_from_t
   return w;
 }
 
+namespace {
+
+bool same_poses(const std::vector<std::optional<Rigid3d>>& a,
+                const std::vector<std::optional<Rigid3d>>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a[k].has_value() != b[k].has_value()) return false;
+    if (a[k] && a[k]->matrix() != b[k]->matrix()) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 std::size_t RigCameraRenderer::render(const std::vector<std::optional<Rigid3d>>& samples,
                                       vpImage<unsigned char>& out) {
+  out.resize(rig_.main.height_px, rig_.main.width_px);
+  return render(samples, Region{0, 0, rig_.main.width_px, rig_.main.height_px}, out.bitmap);
+}
+
+std::size_t RigCameraRenderer::render(const std::vector<std::optional<Rigid3d>>& samples,
+                                      const Region& region, unsigned char* dst) {
   const vpImage<unsigned char>& background = backgrounds_[next_background_];
   next_background_ = (next_background_ + 1) % backgrounds_.size();
-  out = background;
+  const unsigned w = rig_.main.width_px, h = rig_.main.height_px;
+  // The background in the region, black beyond the sensor.
+  for (unsigned y = 0; y < region.height; ++y) {
+    unsigned char* row = dst + static_cast<std::size_t>(y) * region.width;
+    const unsigned sy = region.y0 + y;
+    const unsigned inside = sy < h && region.x0 < w ? std::min(region.width, w - region.x0) : 0;
+    if (inside > 0) std::memcpy(row, background[sy] + region.x0, inside);
+    std::memset(row + inside, 0, region.width - inside);
+  }
   // The window covers the target at every instant of the exposure.
   Window win{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), -1, -1};
   int seen = 0;
   for (const auto& s : samples) {
     if (!s) continue;
     ++seen;
-    const Window w = window_of(*s);
-    if (w.empty()) continue;
-    win.x0 = std::min(win.x0, w.x0);
-    win.y0 = std::min(win.y0, w.y0);
-    win.x1 = std::max(win.x1, w.x1);
-    win.y1 = std::max(win.y1, w.y1);
+    const Window sw = window_of(*s);
+    if (sw.empty()) continue;
+    win.x0 = std::min(win.x0, sw.x0);
+    win.y0 = std::min(win.y0, sw.y0);
+    win.x1 = std::max(win.x1, sw.x1);
+    win.y1 = std::max(win.y1, sw.y1);
   }
   if (seen == 0 || win.empty()) return 0;
   const int ww = win.x1 - win.x0 + 1, wh = win.y1 - win.y0 + 1;
-  // The same camera seen through the window: the principal point moves by the window's corner.
-  camera::Intrinsicsd shifted = rig_.main.intrinsics;
-  shifted.u0 -= win.x0;
-  shifted.v0 -= win.y0;
-  sim::ImageFormation clean = rig_.formation;
-  clean.noise_sigma_grey = 0;
-  clean.gradient = 0;
-  const float bg = static_cast<float>(rig_.formation.background);
-  // Averaged over the exposure; an instant without the target (hidden) contributes background.
-  sum_.assign(static_cast<std::size_t>(ww) * wh, 0.0f);
-  for (const auto& s : samples) {
-    if (!s) {
-      for (float& v : sum_) v += bg;
-      continue;
+  if (same_poses(samples, drawn_) && !drawn_window_.empty()) {
+    ++reused_;  // the same scene: the window and its clean render are the last frame's
+  } else {
+    // The same camera seen through the window: the principal point moves by the window's corner.
+    camera::Intrinsicsd shifted = rig_.main.intrinsics;
+    shifted.u0 -= win.x0;
+    shifted.v0 -= win.y0;
+    sim::ImageFormation clean = rig_.formation;
+    clean.noise_sigma_grey = 0;
+    clean.gradient = 0;
+    const float bg = static_cast<float>(rig_.formation.background);
+    // Averaged over the exposure; an instant without the target (hidden) contributes background.
+    sum_.assign(static_cast<std::size_t>(ww) * wh, 0.0f);
+    for (const auto& s : samples) {
+      if (!s) {
+        for (float& v : sum_) v += bg;
+        continue;
+      }
+      const vpImage<unsigned char> part =
+          sim::render(shifted, static_cast<unsigned>(ww), static_cast<unsigned>(wh),
+                      {sim::PlanarObject{*s, rig_.target}}, clean, 0);
+      for (std::size_t i = 0; i < sum_.size(); ++i) sum_[i] += part.bitmap[i];
     }
-    const vpImage<unsigned char> part =
-        sim::render(shifted, static_cast<unsigned>(ww), static_cast<unsigned>(wh),
-                    {sim::PlanarObject{*s, rig_.target}}, clean, 0);
-    for (std::size_t i = 0; i < sum_.size(); ++i) sum_[i] += part.bitmap[i];
+    drawn_ = samples;
+    drawn_window_ = win;
   }
   const float inv = 1.0f / static_cast<float>(samples.size());
-  const unsigned w = rig_.main.width_px, h = rig_.main.height_px;
   const double g = rig_.formation.gradient;
   const double du = w > 1 ? 0.5 * g / (w - 1) : 0.0, dv = h > 1 ? 0.5 * g / (h - 1) : 0.0;
   const double g0 = 1.0 - 0.5 * g;
   const float sigma = static_cast<float>(rig_.formation.noise_sigma_grey);
   std::size_t at = std::uniform_int_distribution<std::size_t>(0, noise_.size() - 1)(rng_);
+  // Only the window's part inside the region is written (the noise is drawn for all of it, so
+  // the image does not depend on the region).
   for (int y = 0; y < wh; ++y) {
     const int v = y + win.y0;
+    const bool row_in =
+        v >= static_cast<int>(region.y0) && v < static_cast<int>(region.y0 + region.height);
+    unsigned char* row =
+        row_in ? dst + static_cast<std::size_t>(v - region.y0) * region.width : nullptr;
     for (int x = 0; x < ww; ++x) {
       const int u = x + win.x0;
       const float gain = static_cast<float>(g0 + du * u + dv * v);
       const float value =
           sum_[static_cast<std::size_t>(y) * ww + x] * inv * gain + sigma * noise_[at];
       at = at + 1 == noise_.size() ? 0 : at + 1;
-      out[v][u] = static_cast<unsigned char>(std::clamp(std::lround(value), 0L, 255L));
+      if (row && u >= static_cast<int>(region.x0) &&
+          u < static_cast<int>(region.x0 + region.width)) {
+        row[u - region.x0] = static_cast<unsigned char>(std::clamp(std::lround(value), 0L, 255L));
+      }
     }
   }
   return static_cast<std::size_t>(ww) * wh;

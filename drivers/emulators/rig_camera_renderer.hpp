@@ -13,6 +13,10 @@
 //     i.e. what core/sim does to every pixel, in the same order (the clean window comes back
 //     rounded to 8 bits once already: 0.3 grey levels rms more, beside the rig's 2 of noise).
 // Outside the window the pixels are the background frame's. Deterministic for a given seed.
+//
+// The frame is written straight into the client's region of the sensor (the GigE buffer), and a
+// scene that has not changed since the last frame (the same poses at every instant: a still stage
+// stands on a PTU step) reuses the last clean render; only the noise is drawn again.
 #pragma once
 
 #include <visp3/core/vpImage.h>
@@ -32,11 +36,22 @@ class RigCameraRenderer {
   /// Renders `background_frames` background frames of `rig`'s main camera now.
   explicit RigCameraRenderer(const sim::Rig& rig, int background_frames = 4);
 
+  /// A region of the sensor [px]; the part of it outside the camera's image is black.
+  struct Region {
+    unsigned x0 = 0, y0 = 0, width = 0, height = 0;
+  };
+
   /// The frame of an exposure in which the target's pose in the camera took the values `samples`
-  /// (evenly spread over the exposure; nullopt while not in view or hidden), into `out`
-  /// (resized to the camera). Returns the window's pixel count (0: no target drawn).
+  /// (evenly spread over the exposure; nullopt while not in view or hidden), its pixels in
+  /// `region` written to `dst` (8 bits, row after row, `region.width` per row). Returns the
+  /// target window's pixel count (0: no target drawn).
+  std::size_t render(const std::vector<std::optional<Rigid3d>>& cam_from_target_samples,
+                     const Region& region, unsigned char* dst);
+  /// The same for the whole image, into `out` (resized to the camera).
   std::size_t render(const std::vector<std::optional<Rigid3d>>& cam_from_target_samples,
                      vpImage<unsigned char>& out);
+  /// Frames whose clean render was reused (the scene unchanged since the frame before).
+  std::uint64_t reused() const { return reused_; }
 
  private:
   struct Window {
@@ -51,7 +66,10 @@ class RigCameraRenderer {
   std::size_t next_background_ = 0;
   std::vector<float> noise_;  ///< N(0, 1) draws, a table read at random offsets
   std::mt19937_64 rng_;
-  std::vector<float> sum_;
+  std::vector<float> sum_;  ///< the clean render of `drawn_` over `drawn_window_`, averaged
+  std::vector<std::optional<Rigid3d>> drawn_;
+  Window drawn_window_;
+  std::uint64_t reused_ = 0;
 };
 
 }  // namespace omni::drivers

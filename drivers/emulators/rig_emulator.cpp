@@ -54,9 +54,11 @@ struct RigEmulator::Impl {
   // Used on the camera simulator's thread only.
   std::uint64_t acquisition = 0;
   TimePoint origin{};
+  std::vector<unsigned char> narrow;  ///< a Mono16 frame's 8-bit pixels before widening
 
   mutable std::mutex mutex;  ///< guards the counters and the truth log
   std::uint64_t renders = 0;
+  std::uint64_t reused_frames = 0;
   std::ofstream truth;
 
   std::optional<Rigid3d> ref_from_target(TimePoint t) const {
@@ -124,7 +126,6 @@ struct RigEmulator::Impl {
     if (exposure > 0 && exposure <= kMaxExposureWaitS) std::this_thread::sleep_until(t1);
     const AngleReading b = exposure > 0 ? true_angles() : a;
 
-    const unsigned w = rig.main.width_px, h = rig.main.height_px;
     const double motion = exposure > 0 ? image_motion_px(a, b, t0, t1) : 0.0;
     const int k_renders =
         std::clamp(static_cast<int>(std::ceil(motion / kBlurStepPx)), 1, options.max_blur_renders);
@@ -132,34 +133,32 @@ struct RigEmulator::Impl {
     for (int k = 0; k < k_renders; ++k) {
       samples.push_back(cam_from_target(a, b, t0 + seconds(exposure * (k + 0.5) / k_renders)));
     }
-    vpImage<unsigned char> image;
-    renderer->render(samples, image);
-
     // The client's region of the sensor, in its pixel format; black outside the rig's image.
     const bool wide = format == MonoFormat::kMono16;
-    const std::size_t need = static_cast<std::size_t>(r.width) * r.height * (wide ? 2 : 1);
-    if (size < need) throw InvalidArgument("the frame buffer is smaller than its region");
-    std::memset(data, 0, need);
-    for (unsigned y = 0; y < r.height; ++y) {
-      const unsigned sy = y + r.offset_y;
-      if (sy >= h) break;
-      for (unsigned x = 0; x < r.width; ++x) {
-        const unsigned sx = x + r.offset_x;
-        if (sx >= w) break;
-        const unsigned char v = image[sy][sx];
-        const std::size_t i = static_cast<std::size_t>(y) * r.width + x;
-        if (wide) {
-          data[2 * i] = v;  // little endian: v·257 spans the 16 bits, its high byte is v
-          data[2 * i + 1] = v;
-        } else {
-          data[i] = v;
-        }
+    const std::size_t pixels = static_cast<std::size_t>(r.width) * r.height;
+    if (size < pixels * (wide ? 2 : 1)) {
+      throw InvalidArgument("the frame buffer is smaller than its region");
+    }
+    const RigCameraRenderer::Region region{r.offset_x, r.offset_y, r.width, r.height};
+    const std::uint64_t reused_before = renderer->reused();
+    if (!wide) {
+      renderer->render(samples, region, data);
+    } else {
+      narrow.resize(pixels);
+      renderer->render(samples, region, narrow.data());
+      for (std::size_t i = 0; i < pixels; ++i) {
+        data[2 * i] = narrow[i];  // little endian: v·257 spans the 16 bits, its high byte is v
+        data[2 * i + 1] = narrow[i];
       }
     }
 
     const TimePoint mid = t0 + (t1 - t0) / 2;
     std::lock_guard<std::mutex> lock(mutex);
-    renders += static_cast<std::uint64_t>(k_renders);
+    if (renderer->reused() == reused_before) {
+      renders += static_cast<std::uint64_t>(k_renders);
+    } else {
+      ++reused_frames;
+    }
     if (truth.is_open()) {
       const auto target = ref_from_target(mid);
       const AngleReading am{a.pan_rad + 0.5 * (b.pan_rad - a.pan_rad),
@@ -230,6 +229,7 @@ RigEmulator::Stats RigEmulator::stats() const {
   s.last_error = c.last_error;
   std::lock_guard<std::mutex> lock(impl_->mutex);
   s.renders = impl_->renders;
+  s.reused_frames = impl_->reused_frames;
   return s;
 }
 

@@ -10,13 +10,14 @@
 // instants of the exposure, the angles interpolated between the two readings: motion during the
 // exposure blurs the image as on a camera. The number of renders follows the target's image motion
 // (one per 0.5 px, at most max_blur_renders; one when the target moves less than 0.5 px);
-// RigCameraRenderer makes the image (rig_camera_renderer.hpp). The frame is stamped with the
-// exposure START on this host's CLOCK_REALTIME (nanoseconds), so a client names it
-// `timestamp=exposure_start&clock=host`. The target is the rig's static target `target`, or a
-// target moving as `moving_target` says, whose time 0 is the first frame after the client starts an
-// acquisition. With `truth_log` every frame's truth is appended to a CSV (frame id, mid-exposure
-// Unix time, the target's reference point in R [mm], true angles [deg]) so a client's measurements
-// can be judged against it.
+// RigCameraRenderer makes the image (rig_camera_renderer.hpp), straight into the frame buffer;
+// a frame whose scene has not changed (the stage still on its step) reuses the last render. The
+// frame is stamped with the exposure START on this host's CLOCK_REALTIME (nanoseconds), so a client
+// names it `timestamp=exposure_start&clock=host`. The target is the rig's static target `target`,
+// or a target moving as `moving_target` says, whose time 0 is the first frame after the client
+// starts an acquisition. With `truth_log` every frame's truth is appended to a CSV (frame id,
+// mid-exposure Unix time, the target's reference point in R [mm], true angles [deg]) so a client's
+// measurements can be judged against it.
 #pragma once
 
 #include <functional>
@@ -71,6 +72,8 @@ class RigEmulator {
   struct Stats {
     std::uint64_t frames = 0;
     std::uint64_t renders = 0;  ///< renders made (more than frames when blurring)
+    /// Frames that reused the frame before's render (the same scene), with fresh noise.
+    std::uint64_t reused_frames = 0;
     double fill_s_mean = 0, fill_s_max = 0;
     std::uint64_t fill_errors = 0;
     std::string last_error;

@@ -36,6 +36,10 @@ omni_target_options(drivers_genicam_fake_test)
 add_test(NAME drivers_genicam_fake_test COMMAND drivers_genicam_fake_test --order rand --rng-seed 12345)
 set_tests_properties(drivers_genicam_fake_test PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77
   RESOURCE_LOCK gige_loopback)
+# The emulated rig's renderer alone (no network): regions and the reused render.
+omni_add_test(drivers_rig_renderer_test
+  SOURCES camera/rig_camera_renderer_test.cpp
+  LINK omni::emulators omni::sim)
 # The emulated rig (PTU on TCP + GigE Vision camera) in process, through the GenICam source.
 add_executable(drivers_rig_emulator_test camera/rig_emulator_test.cpp)
 target_link_libraries(drivers_rig_emulator_test PRIVATE Catch2::Catch2 omni::drivers_camera

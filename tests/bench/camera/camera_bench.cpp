@@ -1,7 +1,7 @@
 // bench_camera: the GenICam camera path over loopback (docs/drivers.md "Measured figures").
 //
 //   gige_receive_*          30 s (--quick: 5 s) from Aravis's GigE Vision simulator
-//                           (arv-fake-gv-camera-0.8) set to 2592x1944 Mono8 at 30 frames/s,
+//                           (arv-fake-gv-camera-0.8) set to 2592x1944 Mono8 at 40 frames/s,
 //                           through GenicamCameraSource: frames delivered per second, frames lost,
 //                           this process's CPU (user + system) over wall time, and what the
 //                           simulator sent (its frame ids): the reception capacity, or the
@@ -21,7 +21,11 @@
 //                           emulate rig --trajectory`, the session share/sessions/gige-rig-
 //                           emulator.json), every point judged against the emulator's truth of
 //                           its frame, beside the in-process simulation (share/sessions/sim-
-//                           paper-2024.json with the same trajectory) in the same run.
+//                           paper-2024.json with the same trajectory) in the same run, and
+//                           beside it again with the stage reading in the emulated PTU's steps
+//                           (rail_in_process_ptu_steps_*: the rig's encoders at the PTU's
+//                           23.14" resolution instead of 0.001 deg), so what the protocols cost
+//                           is told from what the PTU's coarser steps cost.
 // Needs the loopback lock that every GigE Vision test takes.
 #include <fcntl.h>
 #include <signal.h>
@@ -34,6 +38,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -144,24 +149,66 @@ Reception receive(GenicamCameraSource& camera, double seconds) {
   return r;
 }
 
+// The reception's settings; the frame rate is added per run.
 const char* kFullFrame =
-    "&width=2592&height=1944&pixel_format=Mono8&frame_rate_hz=30&trigger=free_run"
+    "&width=2592&height=1944&pixel_format=Mono8&trigger=free_run"
     "&packet_size=8192&timestamp=exposure_start&clock=host&timeout_ms=3000";
+constexpr int kRequestedFps = 30;  // what the goals are stated at
+// Aravis's simulator is asked for more than that, so the figure is the reception's capacity (or
+// the simulator's pace, which its frame ids show), not the rate asked.
+constexpr int kSimulatorRequestedFps = 40;
+
+std::string at_rate(int fps) {
+  return std::string(kFullFrame) + "&frame_rate_hz=" + std::to_string(fps);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 // The session file with absolute paths, `stage` and (optionally) a simulated trajectory.
 std::string write_session(const std::string& name, const std::string& stage,
                           const std::string& trajectory) {
   const std::string dir = share("sessions/");
-  std::ifstream in(dir + name);
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json j = nlohmann::json::parse(text.str());
+  nlohmann::json j = nlohmann::json::parse(read_text(dir + name));
   for (const char* key : {"rig", "calibration", "target", "camera_model"}) {
     if (j.contains(key)) j[key] = dir + j[key].get<std::string>();
   }
   if (!stage.empty()) j["stage"] = stage;
   if (!trajectory.empty()) j["sim_trajectory"] = trajectory;
   const std::string path = "/tmp/omnimeter-bench-camera-" + std::to_string(getpid()) + "-" + name;
+  io::write_file_atomic(path, j.dump(2));
+  return path;
+}
+
+// The reference rig with its encoders reading in the emulated PTU's steps (its other files named
+// by absolute path, so the copy can live in /tmp).
+std::string write_rig_in_ptu_steps() {
+  const std::string dir = share("rigs/");
+  nlohmann::json j = nlohmann::json::parse(read_text(dir + "paper-2024.json"));
+  const double step_deg = RigEmulatorOptions{}.ptu_step_arcsec / 3600.0;
+  for (const char* encoder : {"encoder1", "encoder2"}) {
+    j["stage"][encoder]["resolution_deg"] = step_deg;
+  }
+  std::function<void(nlohmann::json&)> absolute = [&](nlohmann::json& v) {
+    if (v.is_object()) {
+      for (auto it = v.begin(); it != v.end(); ++it) {
+        if (it.key() == "file" && it->is_string() && it->get<std::string>().front() != '/') {
+          *it = dir + it->get<std::string>();
+        } else {
+          absolute(*it);
+        }
+      }
+    } else if (v.is_array()) {
+      for (nlohmann::json& e : v) absolute(e);
+    }
+  };
+  absolute(j);
+  const std::string path =
+      "/tmp/omnimeter-bench-camera-" + std::to_string(getpid()) + "-rig-ptu-steps.json";
   io::write_file_atomic(path, j.dump(2));
   return path;
 }
@@ -238,7 +285,7 @@ int main(int argc, char** argv) {
       test::FakeGvCamera fake("OMNIBENCH");
       if (!fake.start()) throw Error(fake.why());
       GenicamCameraSource camera(
-          parse_genicam_uri(std::string("genicam://?serial=OMNIBENCH") + kFullFrame),
+          parse_genicam_uri("genicam://?serial=OMNIBENCH" + at_rate(kSimulatorRequestedFps)),
           deadline_in(10s));
       const Reception r = receive(camera, receive_s);
       report["gige_receive_fps_2592x1944_mono8"] = r.fps;
@@ -246,7 +293,7 @@ int main(int argc, char** argv) {
       report["receive_cpu_percent"] = r.cpu_percent;
       report["gige_simulator_sent_fps"] = r.device_fps;
       report["gige_receive_seconds"] = receive_s;
-      report["gige_requested_fps"] = 30;
+      report["gige_requested_fps"] = kSimulatorRequestedFps;
     }
     {  // The same from a sender that only copies a stored frame (a child process).
       const pid_t child = fork();
@@ -266,7 +313,7 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(1500ms);
       {
         GenicamCameraSource camera(
-            parse_genicam_uri(std::string("genicam://?serial=OMNIFAST") + kFullFrame),
+            parse_genicam_uri("genicam://?serial=OMNIFAST" + at_rate(kRequestedFps)),
             deadline_in(10s));
         const Reception r = receive(camera, args.quick ? 5 : 10);
         report["gige_receive_fps_fast_sender"] = r.fps;
@@ -301,16 +348,17 @@ int main(int argc, char** argv) {
       o.camera.serial = "OMNIRIGB";
       RigEmulator emulator(o);
       GenicamCameraSource camera(
-          parse_genicam_uri(std::string("genicam://?serial=OMNIRIGB&exposure_us=1000") +
-                            kFullFrame),
+          parse_genicam_uri("genicam://?serial=OMNIRIGB&exposure_us=1000" + at_rate(kRequestedFps)),
           deadline_in(10s));
       const Reception r = receive(camera, args.quick ? 5 : 10);
       const RigEmulator::Stats s = emulator.stats();
       report["rig_emulator_fps"] = r.fps;
-      report["rig_emulator_requested_fps"] = 30;
+      report["rig_emulator_requested_fps"] = kRequestedFps;
+      report["rig_emulator_reused_frames"] = s.reused_frames;
+      report["rig_emulator_frames"] = s.frames;
       report["rig_emulator_fill_ms_mean"] = s.fill_s_mean * 1e3;
       report["rig_emulator_fill_ms_max"] = s.fill_s_max * 1e3;
-      report["rig_emulator_fps_over_requested"] = r.fps / 30.0;
+      report["rig_emulator_fps_over_requested"] = r.fps / kRequestedFps;
       // What of exposure_to_point is the camera's: from mid-exposure to the received frame
       // (half the exposure, the emulator's fill, the transfer), no vision.
       report["rig_emulator_exposure_to_frame_ms_median"] = r.to_consumer_ms_median;
@@ -363,6 +411,24 @@ int main(int argc, char** argv) {
       const RailRun in_process = track_rail(sim, rail_s, [&](const MeasuredPoint& p) {
         return std::optional(rig_truth_at(sim.instrument(), p.time_s));
       });
+      const std::string rig_in_steps = write_rig_in_ptu_steps();
+      nlohmann::json steps_session = nlohmann::json::parse(read_text(sim_path));
+      steps_session["rig"] = rig_in_steps;
+      const std::string steps_path = sim_path + "-ptu-steps.json";
+      io::write_file_atomic(steps_path, steps_session.dump(2));
+      SessionConfig steps_config = load_session_config(steps_path);
+      Session in_steps(steps_config, make_instrument(steps_config));
+      const RailRun in_process_steps = track_rail(in_steps, rail_s, [&](const MeasuredPoint& p) {
+        return std::optional(rig_truth_at(in_steps.instrument(), p.time_s));
+      });
+      report["rail_in_process_ptu_steps_lock_lost_frames"] = in_process_steps.lock_lost;
+      report["rail_in_process_ptu_steps_mean_err_mm"] = in_process_steps.mean_err_mm;
+      report["rail_in_process_ptu_steps_max_err_mm"] = in_process_steps.max_err_mm;
+      report["rail_gige_over_in_process_ptu_steps"] =
+          in_process_steps.mean_err_mm > 0 ? over_gige.mean_err_mm / in_process_steps.mean_err_mm
+                                           : 0.0;
+      std::remove(rig_in_steps.c_str());
+      std::remove(steps_path.c_str());
       report["rail_seconds"] = rail_s;
       report["rail_gige_lock_lost_frames"] = over_gige.lock_lost;
       report["rail_gige_frames"] = over_gige.frames;
