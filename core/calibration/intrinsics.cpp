@@ -82,15 +82,20 @@ Eigen::Matrix<double, 5, 5> covariance_of(ceres::Problem& problem, double* k,
         "intrinsics: the intrinsics are not observable from these images (vary the board's "
         "tilt and position)");
   }
-  const Eigen::MatrixXd inv = s.asDiagonal() *
-                              (eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
-                               eig.eigenvectors().transpose()) *
-                              s.asDiagonal();
-  return inv.topLeftCorner<5, 5>() * sigma2;
+  // Only the intrinsics' block of the inverse: the first five rows of V Λ⁻¹ Vᵀ. (The whole
+  // inverse is a 65×65 product that Eigen hands to OpenMP, which on a loaded machine cost 5–25 ms
+  // against 1 ms for everything else here.)
+  const Eigen::MatrixXd v5 = eig.eigenvectors().topRows<5>();
+  const Eigen::Matrix<double, 5, 5> block =
+      v5 * eig.eigenvalues().cwiseInverse().asDiagonal() * v5.transpose();
+  const Eigen::Matrix<double, 5, 1> s5 = s.head<5>();
+  return s5.asDiagonal() * block * s5.asDiagonal() * sigma2;
 }
 
-IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsigned width,
-                                unsigned height) {
+// OpenCV's calibrateCamera on `views` (k1 only, the same model as kud): the start of our
+// refinement. Checks the views (InvalidArgument, CalibrationError with the reason).
+IntrinsicsResult opencv_start(const std::vector<IntrinsicsView>& views, unsigned width,
+                              unsigned height) {
   if (width == 0 || height == 0) throw InvalidArgument("calibrate_intrinsics: zero image size");
   if (views.size() < 3) {
     throw CalibrationError("intrinsics: " + std::to_string(views.size()) +
@@ -131,15 +136,32 @@ IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsign
   } catch (const cv::Exception& e) {
     throw CalibrationError(std::string("intrinsics: cv::calibrateCamera failed: ") + e.what());
   }
-  double k[5] = {k_cv.at<double>(0, 0), k_cv.at<double>(1, 1), k_cv.at<double>(0, 2),
-                 k_cv.at<double>(1, 2), dist.at<double>(0)};
-  std::vector<std::array<double, 6>> poses(views.size());
+  const double k[5] = {k_cv.at<double>(0, 0), k_cv.at<double>(1, 1), k_cv.at<double>(0, 2),
+                       k_cv.at<double>(1, 2), dist.at<double>(0)};
+  IntrinsicsResult out;
+  out.width = width;
+  out.height = height;
+  out.camera = camera::Intrinsicsd::from_parameters(k);
   for (size_t v = 0; v < views.size(); ++v) {
+    std::array<double, 6> pose;
     for (int i = 0; i < 3; ++i) {
-      poses[v][i] = rvecs[v].at<double>(i);
-      poses[v][3 + i] = tvecs[v].at<double>(i);
+      pose[i] = rvecs[v].at<double>(i);
+      pose[3 + i] = tvecs[v].at<double>(i);
     }
+    out.cam_from_board.push_back(pose_from_parameters(pose.data()));
   }
+  return out;
+}
+
+// Refines `views` from `start` (OpenCV's solution, or a bias round's of nearly the same data).
+// Without `finish` only the camera, the poses and the RMS are computed (a bias round needs no
+// more); with it also kdu's fit, the per-image RMS and the covariance.
+IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsigned width,
+                                unsigned height, const IntrinsicsResult& start, bool finish) {
+  const camera::Intrinsicsd& c = start.camera;
+  double k[5] = {c.px, c.py, c.u0, c.v0, c.kud};
+  std::vector<std::array<double, 6>> poses;
+  for (const Rigid3d& m : start.cam_from_board) poses.push_back(pose_parameters(m));
   ceres::Problem problem;
   const int n_res = add_residuals(views, k, poses, problem);
   ceres::Solver::Options so;
@@ -187,9 +209,11 @@ IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsign
         ": the one-term model cannot describe this lens there (keep the board away from the "
         "image corners, or use a model with more terms)");
   }
-  out.kdu_fit = camera::fit_kdu(camera::Camera{"", out.camera, width, height});
-  out.camera.kdu = out.kdu_fit.kdu;
-  out.kdu_round_trip_at_corners = camera::kdu_round_trip(out.camera, corners);
+  if (finish) {
+    out.kdu_fit = camera::fit_kdu(camera::Camera{"", out.camera, width, height});
+    out.camera.kdu = out.kdu_fit.kdu;
+    out.kdu_round_trip_at_corners = camera::kdu_round_trip(out.camera, corners);
+  }
   double total = 0;
   for (size_t v = 0; v < views.size(); ++v) {
     double sq = 0;
@@ -203,7 +227,7 @@ IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsign
     out.cam_from_board.push_back(pose_from_parameters(poses[v].data()));
   }
   out.rms_px = std::sqrt(total / (n_res / 2));
-  out.covariance = covariance_of(problem, k, poses, total, n_res);
+  if (finish) out.covariance = covariance_of(problem, k, poses, total, n_res);
   return out;
 }
 
@@ -255,9 +279,12 @@ camera::Intrinsicsd fit_without_distortion(const std::vector<IntrinsicsView>& vi
 
 IntrinsicsResult calibrate_intrinsics(const std::vector<IntrinsicsView>& views, unsigned width,
                                       unsigned height, const CircleBiasOptions& bias) {
-  IntrinsicsResult r = calibrate_once(views, width, height);
   bool circles = false;
   for (const IntrinsicsView& v : views) circles = circles || v.circle_radius_m > 0;
+  // Circle views: OpenCV's solution is good enough to compute the first corrections from, so
+  // the first refinement is the first round's.
+  IntrinsicsResult r = opencv_start(views, width, height);
+  if (!circles) r = calibrate_once(views, width, height, r, true);
   std::vector<IntrinsicsView> corrected = views;
   if (circles) {
     if (bias.max_rounds < 1 || !(bias.tolerance_px > 0)) {
@@ -283,8 +310,11 @@ IntrinsicsResult calibrate_intrinsics(const std::vector<IntrinsicsView>& views, 
         }
       }
       changes.push_back(change);
-      r = calibrate_once(corrected, width, height);
-      if (change < bias.tolerance_px) break;
+      // Each round starts from the round before: the centres moved by a small fraction of a
+      // pixel, so the optimum moved little and the closed-form start is not needed again.
+      const bool last = change < bias.tolerance_px || round + 1 == bias.max_rounds;
+      r = calibrate_once(corrected, width, height, r, last);
+      if (last) break;
     }
     r.bias_round_change_px = changes;
     for (const IntrinsicsView& v : corrected) r.corrected_pixels.push_back(v.pixels);
