@@ -167,8 +167,10 @@ IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsign
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.max_num_iterations = 100;
-  so.function_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-14;
+  // A bias round's fit only sets the next corrections (which move by far less than a
+  // thousandth of a pixel when the model moves by 1e-10 of itself); the last fit is the result.
+  so.function_tolerance = finish ? 1e-14 : 1e-10;
+  so.parameter_tolerance = finish ? 1e-14 : 1e-10;
   // One thread: Ceres sums the threads' partial gradients in the order they finish, so two
   // threads give results that differ from run to run in the ninth digit; the same images must
   // give the same camera.
