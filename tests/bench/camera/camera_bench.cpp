@@ -149,10 +149,12 @@ Reception receive(GenicamCameraSource& camera, double seconds) {
   return r;
 }
 
-// The reception's settings; the frame rate is added per run.
+// The reception's settings; the frame rate is added per run. 32 KB packets: loopback's MTU is
+// 64 KB, and at 8 KB the simulator's per-packet sends held it to 23-29 frames/s (a real GigE
+// link carries at most 9000-byte jumbo frames).
 const char* kFullFrame =
     "&width=2592&height=1944&pixel_format=Mono8&trigger=free_run"
-    "&packet_size=8192&timestamp=exposure_start&clock=host&timeout_ms=3000";
+    "&packet_size=32768&timestamp=exposure_start&clock=host&timeout_ms=3000";
 constexpr int kRequestedFps = 30;  // what the goals are stated at
 // Aravis's simulator is asked for more than that, so the figure is the reception's capacity (or
 // the simulator's pace, which its frame ids show), not the rate asked.
