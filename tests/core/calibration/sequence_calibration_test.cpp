@@ -16,9 +16,19 @@
 namespace {
 constexpr double kDeg = M_PI / 180.0;
 
+// The rendered sequences (≈ 0.5 GB each), removed when the test program ends.
+struct RenderedDirs {
+  std::map<std::string, std::string> dirs;
+  ~RenderedDirs() {
+    std::error_code ignored;
+    for (const auto& entry : dirs) std::filesystem::remove_all(entry.second, ignored);
+  }
+};
+
 // Rendered once per run of this test program (the cases share the two calibration sequences).
 std::string render(const std::string& experiment, double step_deg) {
-  static std::map<std::string, std::string> done;
+  static RenderedDirs rendered;
+  std::map<std::string, std::string>& done = rendered.dirs;
   const auto it = done.find(experiment);
   if (it != done.end()) return it->second;
   const std::string d = (std::filesystem::temp_directory_path() /
