@@ -149,7 +149,11 @@ ImageIntrinsics calibrate_intrinsics_from_images(const std::vector<std::string>&
     v.points = points;
     try {
       if (board.kind == vision::CalibrationBoard::Kind::kCheckerboard) {
-        v.pixels = vision::detect_checkerboard_corners(img, board.checkerboard).corners_px;
+        // OpenCV's corners (cornerSubPix), as `calibrate intrinsics` has always given them: its
+        // result stays OpenCV's calibration on the same corners (docs/calibration.md).
+        vision::CheckerboardOptions opencv;
+        opencv.refinement = vision::CornerRefinement::kOpenCV;
+        v.pixels = vision::detect_checkerboard_corners(img, board.checkerboard, opencv).corners_px;
       } else if (board.kind == vision::CalibrationBoard::Kind::kDotTarget) {
         dot_target_view(img, board.target, &v);
       } else {

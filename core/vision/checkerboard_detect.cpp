@@ -51,15 +51,92 @@ double square_px(const Checkerboard& b, const std::vector<cv::Point2f>& c) {
   return n ? s / n : 0.0;
 }
 
-void subpix(const cv::Mat& img, const Checkerboard& b, std::vector<cv::Point2f>& c) {
+// cornerSubPix's condition (the image gradient at every point of the window is orthogonal to the
+// vector from the corner to that point, in least squares) solved on the pixel grid itself:
+// cornerSubPix samples its window bilinearly at the estimate's sub-pixel position, and on a
+// sharp image that resampling and the undersampled edges pull the corner towards pixel edges
+// (docs/vision.md "Checkerboard"). Here the gradients are central differences of a patch smoothed
+// by a Gaussian of σ `smooth_px` (enough that an edge spans several pixels), taken at the pixels
+// themselves, weighted by a biweight of radius `radius_px` that falls smoothly to zero around the
+// estimate. Iterated from cornerSubPix's corner; a corner whose system is singular is kept.
+void refine_on_grid(const cv::Mat& img, double smooth_px, double radius_px, cv::Point2f& corner) {
+  const int reach = static_cast<int>(std::ceil(3 * smooth_px));
+  const int r = static_cast<int>(std::ceil(radius_px));
+  constexpr int kSlack = 4;  // the estimate may move this far before the patch is smoothed again
+  double qx = corner.x, qy = corner.y;
+  cv::Mat smooth;
+  cv::Rect roi;
+  int patch_x = 0, patch_y = 0;
+  for (int it = 0; it < 20; ++it) {
+    const int cx = static_cast<int>(std::lround(qx)), cy = static_cast<int>(std::lround(qy));
+    if (smooth.empty() || std::abs(cx - patch_x) > kSlack || std::abs(cy - patch_y) > kSlack) {
+      patch_x = cx;
+      patch_y = cy;
+      const int h = r + 1 + kSlack + reach;
+      roi = cv::Rect(cx - h, cy - h, 2 * h + 1, 2 * h + 1) & cv::Rect(0, 0, img.cols, img.rows);
+      if (roi.width < 3 || roi.height < 3) return;
+      cv::Mat f;
+      img(roi).convertTo(f, CV_32F);
+      cv::GaussianBlur(f, smooth, cv::Size(0, 0), smooth_px, smooth_px, cv::BORDER_REPLICATE);
+    }
+    double a = 0, b = 0, c = 0, bx = 0, by = 0;
+    for (int y = cy - r; y <= cy + r; ++y) {
+      const int v = y - roi.y;
+      if (v < 1 || v >= smooth.rows - 1) continue;
+      const float* row = smooth.ptr<float>(v);
+      const float* up = smooth.ptr<float>(v - 1);
+      const float* down = smooth.ptr<float>(v + 1);
+      const double dy = y - qy;
+      for (int x = cx - r; x <= cx + r; ++x) {
+        const int u = x - roi.x;
+        if (u < 1 || u >= smooth.cols - 1) continue;
+        const double dx = x - qx;
+        const double t = (dx * dx + dy * dy) / (radius_px * radius_px);
+        if (t >= 1) continue;
+        const double w = (1 - t) * (1 - t);
+        const double gx = 0.5 * (row[u + 1] - row[u - 1]), gy = 0.5 * (down[u] - up[u]);
+        const double gxx = w * gx * gx, gxy = w * gx * gy, gyy = w * gy * gy;
+        a += gxx;
+        b += gxy;
+        c += gyy;
+        bx += gxx * x + gxy * y;
+        by += gxy * x + gyy * y;
+      }
+    }
+    const double det = a * c - b * b;
+    if (!(det > 1e-12 * (a + c) * (a + c))) return;  // flat or one edge only: keep the corner
+    const double nx = (c * bx - b * by) / det, ny = (a * by - b * bx) / det;
+    const double step = std::hypot(nx - qx, ny - qy);
+    qx = nx;
+    qy = ny;
+    if (step < 1e-4) break;
+  }
+  corner = cv::Point2f(static_cast<float>(qx), static_cast<float>(qy));
+}
+
+void subpix(const cv::Mat& img, const Checkerboard& b, CornerRefinement how,
+            std::vector<cv::Point2f>& c) {
   const double sq = square_px(b, c);
   const int win = std::clamp(static_cast<int>(0.3 * sq), 2, 11);
   cv::cornerSubPix(img, c, cv::Size(win, win), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001));
+  if (how == CornerRefinement::kOpenCV) return;
+  // σ 1.5 px makes every edge at least ~1.5 px wide whatever the camera's blur; on small squares
+  // it is cut so that the smoothing and the window (1.5 × cornerSubPix's half-width, ≤ 0.45
+  // square) stay clear of the next corner.
+  const double smooth_px = std::min(1.5, 0.1 * sq);
+  const double radius_px = 1.5 * win;
+  for (auto& p : c) {
+    const cv::Point2f start = p;
+    refine_on_grid(img, smooth_px, radius_px, p);
+    // A corner that ran off (it should move by hundredths of a pixel) keeps cornerSubPix's.
+    if (!(std::hypot(p.x - start.x, p.y - start.y) < 0.5)) p = start;
+  }
 }
 
 // Cold search on a downsampled copy, refined at full resolution. Empty if not found.
-std::vector<cv::Point2f> cold(const cv::Mat& img, const Checkerboard& b, int max_width) {
+std::vector<cv::Point2f> cold(const cv::Mat& img, const Checkerboard& b, int max_width,
+                              CornerRefinement how) {
   int f = 1;
   while (img.cols / f > max_width && f < 8) f *= 2;
   const cv::Size pattern(b.inner_cols, b.inner_rows);
@@ -73,7 +150,7 @@ std::vector<cv::Point2f> cold(const cv::Mat& img, const Checkerboard& b, int max
     if (cv::findChessboardCorners(small, pattern, c, flags | cv::CALIB_CB_FAST_CHECK)) {
       // Pixel centre convention: search pixel x covers full-res [f·x, f·x + f).
       for (auto& p : c) p = {(p.x + 0.5f) * f - 0.5f, (p.y + 0.5f) * f - 0.5f};
-      subpix(img, b, c);
+      subpix(img, b, how, c);
       return c;
     }
   }
@@ -131,7 +208,7 @@ BoardCorners detect_checkerboard_corners(const vpImage<unsigned char>& image, co
         for (auto& p : c) p = {(p.x + 0.5f) * f - 0.5f + roi.x, (p.y + 0.5f) * f - 0.5f + roi.y};
       }
     }
-    subpix(img, b, c);
+    subpix(img, b, opt.refinement, c);
     cv::Mat h;
     double rms = 1e9;
     bool ok = fit_homography(b, c, h, rms) && rms <= opt.max_homography_rms_px;
@@ -144,7 +221,7 @@ BoardCorners detect_checkerboard_corners(const vpImage<unsigned char>& image, co
     }
   }
   if (c.empty()) {
-    c = cold(img, b, opt.max_search_width_px);
+    c = cold(img, b, opt.max_search_width_px, opt.refinement);
     if (c.empty()) throw NotVisibleError("checkerboard not found");
     // 180° ambiguity: the square outside corner 0 (board (−½, −½) squares) must be black.
     cv::Mat h;

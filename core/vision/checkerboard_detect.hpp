@@ -2,14 +2,16 @@
 // for ~1000 aux-camera images per calibration. docs/vision.md ("Checkerboard").
 //
 // Cold: cv::findChessboardCorners on a block-downsampled copy (≤ ~1000 px wide), then
-// cv::cornerSubPix at full resolution. Fast path (previous corners known): cornerSubPix straight
-// from the previous corners, accepted if every corner stayed within a third of a square and the
-// corners fit a homography of the board to `max_homography_rms_px`; otherwise the cold path runs.
-// Order: row-major over inner corners (index i·inner_cols + j for corner (i, j) of
-// checkerboard.hpp); OpenCV's 180° ambiguity is resolved by the colour of the square outside
-// corner 0 (black by the board's definition), which needs inner_cols + inner_rows odd.
-// Frames: cam_from_board maps board-frame points B [m] to the camera frame; covariance order as
-// in observation.hpp.
+// cv::cornerSubPix at full resolution, then (CornerRefinement::kUnbiased, the default) the same
+// gradient condition solved on the pixel grid of a smoothed patch: cornerSubPix's corners are
+// pulled towards pixel edges by up to 0.04 px on sharp images (docs/vision.md "Checkerboard"). Fast
+// path (previous corners known): cornerSubPix straight from the previous corners, accepted if every
+// corner stayed within a third of a square and the corners fit a homography of the board to
+// `max_homography_rms_px`; otherwise the cold path runs. Order: row-major over inner corners (index
+// i·inner_cols + j for corner (i, j) of checkerboard.hpp); OpenCV's 180° ambiguity is resolved by
+// the colour of the square outside corner 0 (black by the board's definition), which needs
+// inner_cols + inner_rows odd. Frames: cam_from_board maps board-frame points B [m] to the camera
+// frame; covariance order as in observation.hpp.
 #pragma once
 
 #include <visp3/core/vpImage.h>
@@ -24,7 +26,19 @@
 
 namespace omni::vision {
 
+/// How the corners are refined at full resolution (docs/vision.md "Checkerboard").
+enum class CornerRefinement {
+  /// cv::cornerSubPix alone (window 0.3 square, ≤ 11 px): OpenCV's corners, as `calibrate
+  /// intrinsics` gives them; biased towards pixel edges by up to 0.04 px on sharp images.
+  kOpenCV,
+  /// cv::cornerSubPix, then its gradient condition solved again on the pixel grid (no
+  /// interpolation) of the image smoothed by a Gaussian of σ = min(1.5 px, 0.1 square):
+  /// unbiased to ~0.0015 px at blur 0.5–1.2 px; ~1 ms more per 50 corners.
+  kUnbiased,
+};
+
 struct CheckerboardOptions {
+  CornerRefinement refinement = CornerRefinement::kUnbiased;
   int max_search_width_px = 1000;      ///< the cold search image is at most this wide
   double max_homography_rms_px = 0.5;  ///< fast-path acceptance
   bool refine_pose = true;             ///< Gauss–Newton on the camera model after IPPE

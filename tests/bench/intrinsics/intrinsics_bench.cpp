@@ -81,6 +81,13 @@ double since(Clock::time_point t0) {
 
 constexpr unsigned kWidth = 640, kHeight = 480;
 
+// "ours" is `calibrate intrinsics`'s pipeline: OpenCV's corner refinement (cornerSubPix).
+vision::CheckerboardOptions opencv_corners() {
+  vision::CheckerboardOptions o;
+  o.refinement = vision::CornerRefinement::kOpenCV;
+  return o;
+}
+
 // The image's pixels as an OpenCV matrix (no copy).
 cv::Mat as_mat(const vpImage<unsigned char>& image) {
   return cv::Mat(static_cast<int>(image.getHeight()), static_cast<int>(image.getWidth()), CV_8UC1,
@@ -289,7 +296,7 @@ Coverage checkerboard_coverage(unsigned long long seed, int draws, int* views_fa
                       sim::ImageFormation{}, rng());
       std::vector<Eigen::Vector2d> found;
       try {
-        found = vision::detect_checkerboard_corners(image, board).corners_px;
+        found = vision::detect_checkerboard_corners(image, board, opencv_corners()).corners_px;
       } catch (const std::exception&) {
         ++*views_failed;
         continue;
@@ -462,7 +469,7 @@ void speed_5mp_boards(unsigned long long seed, const DotTarget& target,
   board.object = [&](const Rigid3d& m) { return sim::PlanarObject{m, checker}; };
   board.ours = [&](const vpImage<unsigned char>& image) {
     try {
-      return vision::detect_checkerboard_corners(image, checker).corners_px;
+      return vision::detect_checkerboard_corners(image, checker, opencv_corners()).corners_px;
     } catch (const std::exception&) {
       return std::vector<Eigen::Vector2d>{};
     }
