@@ -46,6 +46,9 @@
 // opencv_detect_s_5mp, ours_calibration_s_5mp, opencv_calibration_s_5mp per set of 10 images,
 // ratio_{detect,calibration,total}_s_vs_opencv_5mp.
 // --quick: 2 draws per level (6 circle sets, 6 checkerboard sets) and the two 5 MP sets.
+// --blur-px X: the VGA circle grids rendered with X px of blur instead of the renderer's default
+// (key render_blur_px, only then); --views N: N views per VGA circle-grid draw instead of 10
+// (views_per_draw). The checkerboards and the 5 MP sets keep their defaults.
 // It measures; it never asserts.
 #include <visp3/vision/vpCalibration.h>
 
@@ -53,6 +56,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -482,10 +487,42 @@ void speed_5mp_boards(unsigned long long seed, const DotTarget& target,
   speed_5mp(seed, board, "_checkerboard", report);
 }
 
+// Takes this benchmark's own options (--blur-px X, --views N) out of argv, leaving the common ones
+// to bench::parse_args; exits with status 2 on a bad value.
+void own_options(int& argc, char** argv, double* blur_px, int* views) {
+  int out = 1;
+  for (int i = 1; i < argc; ++i) {
+    const bool blur = !std::strcmp(argv[i], "--blur-px"), nv = !std::strcmp(argv[i], "--views");
+    if (!blur && !nv) {
+      argv[out++] = argv[i];
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "bench_intrinsics: %s needs a value\n", argv[i]);
+      std::exit(2);
+    }
+    char* end = nullptr;
+    const double v = std::strtod(argv[i + 1], &end);
+    if (end == argv[i + 1] || *end || !(v >= 0) || (nv && (v < 3 || v != std::floor(v)))) {
+      std::fprintf(stderr, "bench_intrinsics: bad value for %s: \"%s\"\n", argv[i], argv[i + 1]);
+      std::exit(2);
+    }
+    if (blur) *blur_px = v;
+    if (nv) *views = static_cast<int>(v);
+    ++i;
+  }
+  argc = out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  double blur_px = -1;  // < 0: the renderer's default
+  int views = kViews;
+  own_options(argc, argv, &blur_px, &views);
   const bench::Args args = bench::parse_args("bench_intrinsics", argc, argv);
+  sim::ImageFormation formation;
+  if (blur_px >= 0) formation.blur_sigma_px = blur_px;
   const int draws = args.frames ? static_cast<int>(*args.frames) : (args.quick ? 2 : 6);
   const unsigned long long seed = args.seed ? *args.seed : 2026;
   const int level_deg[3] = {20, 40, 60};
@@ -506,12 +543,12 @@ int main(int argc, char** argv) {
       std::vector<std::vector<cv::Point2f>> img;
       double ours_detect = 0, cv_detect = 0;
       std::vector<std::vector<Eigen::Vector2d>> ours_true_px;  // per view, per centre
-      for (int v = 0; v < kViews; ++v) {
+      for (int v = 0; v < views; ++v) {
         const double tilt = deg * M_PI / 180 * (0.5 + 0.5 * unit(rng));
         const Rigid3d cam_from_target = testkit::draw_board_pose(
             rng, truth, target.dots_in_target(), target.centre_in_target(), tilt, kWidth, kHeight);
         const std::vector<sim::PlanarObject> scene{sim::PlanarObject{cam_from_target, target}};
-        const auto image = sim::render(truth, kWidth, kHeight, scene, sim::ImageFormation{}, rng());
+        const auto image = sim::render(truth, kWidth, kHeight, scene, formation, rng());
         const auto tc = sim::true_dot_centres(truth, cam_from_target, target);
         vision::CircleGridCentres ours_c;
         std::vector<cv::Point2f> cv_c;
@@ -646,7 +683,7 @@ int main(int argc, char** argv) {
       vr.ok ? lv.visp.add(errors(vr, truth)) : void(++lv.visp.failed);
       raw.ok ? lv.ours_raw.add(errors(raw, truth)) : void(++lv.ours_raw.failed);
       exact.ok ? lv.exact.add(errors(exact, truth)) : void(++lv.exact.failed);
-      if (ours_views.size() == static_cast<size_t>(kViews)) {
+      if (ours_views.size() == static_cast<size_t>(views)) {
         lv.ours_calib_s += ours_s;
         lv.opencv_calib_s += cv_s;
         lv.visp_calib_s += visp_s;
@@ -695,7 +732,8 @@ int main(int argc, char** argv) {
   report["ratio_total_s_vs_opencv"] =
       (all.ours_calib_s + all.ours_detect_s) / (all.opencv_calib_s + all.opencv_detect_s);
   report["timed_sets"] = all.timed_sets;
-  report["views_per_draw"] = kViews;
+  report["views_per_draw"] = views;
+  if (blur_px >= 0) report["render_blur_px"] = blur_px;
   report["image_size"] = std::to_string(kWidth) + "x" + std::to_string(kHeight);
   report["seed"] = seed;
   return bench::emit("bench_intrinsics", report, args.out_path);
