@@ -153,8 +153,13 @@ ImageIntrinsics calibrate_intrinsics_from_images(const std::vector<std::string>&
       } else if (board.kind == vision::CalibrationBoard::Kind::kDotTarget) {
         dot_target_view(img, board.target, &v);
       } else {
-        v.pixels = vision::detect_circle_grid(img, board.circles).centres_px;
+        vision::CircleGridCentres c = vision::detect_circle_grid(img, board.circles);
+        v.pixels = std::move(c.centres_px);
         v.circle_radius_m = 0.5 * board.circles.diameter_m;
+        f.edge_sigma_px = c.edge_sigma_px;
+        f.edge_blur_px = c.edge_blur_px;
+        f.edge_band_px = c.edge_band_px;
+        f.centres = c.centre_method();
       }
     } catch (const NotVisibleError& e) {
       f.reason = std::string("no board: ") + e.what();

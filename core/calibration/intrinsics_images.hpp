@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,15 @@ struct FrameOutcome {
   bool used = false;
   std::string reason;  ///< why it was skipped; empty when used
   double rms_px = -1;  ///< used: its reprojection RMS per point [px]; skipped: −1
+  /// Circle grids: the σ of the circles' blurred edges, measured (blur and pixel footprint), and
+  /// the blur alone, √(σ² − 1/12) [px] (NaN: not measured, or not a circle grid), the edge band
+  /// their centres came from [px] (0: the window's centroid, the blur needing a band wider than
+  /// the refinement's margin) and that said in words (CircleGridCentres::centre_method: "edge
+  /// sigma 0.67 px (blur 0.60 px): edge band 1.50 px"; empty for other boards).
+  double edge_sigma_px = std::numeric_limits<double>::quiet_NaN();
+  double edge_blur_px = std::numeric_limits<double>::quiet_NaN();
+  double edge_band_px = std::numeric_limits<double>::quiet_NaN();
+  std::string centres;
 };
 
 struct ImageIntrinsicsOptions {

@@ -91,82 +91,172 @@ bool ring_is_clean(const std::vector<float>& resid, double min_resid) {
   return nearer <= mid;
 }
 
-// Pass 3: the centroid of the dot's edge band only. Each pixel's weight is known in expectation
-// away from the edge (1 deeper than `edge_band_px` inside the dot's ellipse, 0 as far outside),
-// so those pixels enter with that value instead of their noisy one, and only the band is
-// measured. A point-symmetric dot (an ellipse, blurred by a symmetric kernel) centred on the
-// band is a fixed point whatever the band's width, so the centre is still the area centroid;
-// the band must only hold the blurred edge (b = 1.5 px is 2.2σ of 0.6 px blur and the pixel).
-// The band's weight is w = (bg − I)/(bg·(1 − dark/bg₀)): the illumination is a gain, so the dark
-// level scales with the background (with bg − dark instead the weight inside the band grows
-// along the gradient and pulls the centre up it). Returns NaN when the band is degenerate.
-Eigen::Vector2d edge_band_centre(const vpImage<unsigned char>& image, Eigen::Vector2d c,
-                                 const Eigen::Matrix2d& moments_px2, const Eigen::Vector3d& plane,
-                                 const Eigen::Vector2d& c0, double dark, const RefineOptions& opt) {
-  const Eigen::Vector2d nan(std::nan(""), std::nan(""));
-  // The moments include the pixel footprint's 1/12 px²; the blur's σ² (unknown here) is left
-  // in, which places the band 2σ²/ρ outwards (0.07 px for a 10 px radius at 0.6 px blur).
-  const Eigen::Matrix2d shape = moments_px2 - Eigen::Matrix2d::Identity() / 12.0;
-  if (!(shape.determinant() > 1e-6) || !(shape.trace() > 0)) return nan;
-  const Ellipse e(shape);
-  if (!(e.rho_min > 0.3)) return nan;
-  const double b = opt.edge_band_px;
+// The first-order distance of offset d from the ellipse q = 1, (f − 1)/|∇f| with f = √q,
+// ∇q = M·d/2: exact for a circle, and even in d (a band of it is point-symmetric about c).
+inline double edge_distance(const Ellipse& e, double dx, double dy, double* f_out) {
+  const double q = e.q(dx, dy);
+  const double gx = e.A * dx + e.B * dy, gy = e.B * dx + e.C * dy;
+  const double g = std::sqrt(gx * gx + gy * gy);
+  const double f = std::sqrt(q);
+  *f_out = f;
+  return g > 0 ? 4.0 * f * (f - 1.0) / g : -1e30;
+}
+
+// The pixels within `b` of the ellipse `e` about c (the band of pass 3 and of the edge's
+// measurement), row by row: visit(dx, dy, d, f, w) for each band pixel at offset (dx, dy), with its
+// distance d to the ellipse, f = √q and its weight w = (bg − I)/(bg·(1 − dark/bg₀)) (the background
+// from the plane about c0), and inner(dy, i0, i1) once per row for the run deeper than b inside
+// (i0 > i1: none), whose pixels are not visited.
+template <class Visit, class Inner>
+void for_band(const vpImage<unsigned char>& image, const Ellipse& e, const Eigen::Vector2d& c,
+              double b, const Eigen::Vector3d& plane, const Eigen::Vector2d& c0, double dark,
+              Visit visit, Inner inner) {
+  const double scale = 1.0 / (1.0 - dark / plane(0));
   const double s_out = 1.0 + b / e.rho_min;  // encloses every pixel less than b outside
   const double s_in = 1.0 - b / e.rho_min;   // inside it every pixel is more than b inside
   const int W = static_cast<int>(image.getWidth());
   const int H = static_cast<int>(image.getHeight());
-  const double scale = 1.0 / (1.0 - dark / plane(0));
-  // One round: a band off the centre by δ still gives the centroid up to the blur's tail beyond
-  // b times δ (the pixels it moves over weigh their expectation either way), so no recentring.
-  double sw = 0, su = 0, sv = 0;
   int v0, v1;
   e.rows(c.y(), s_out, H - 1, v0, v1);
   for (int v = v0; v <= v1; ++v) {
     const double dy = v - c.y();
     int u0, u1;
     if (!e.columns(c.x(), dy, s_out, 0, W - 1, u0, u1)) continue;
+    int i0 = u1 + 1, i1 = u1;
+    if (!(s_in > 0 && e.columns(c.x(), dy, s_in, u0, u1, i0, i1) && i1 >= i0)) {
+      i0 = u1 + 1;
+      i1 = u1;
+    }
+    inner(dy, i0, i1);
     const unsigned char* row = image[static_cast<unsigned>(v)];
     const double bg_row = plane(0) + plane(2) * (v - c0.y());
-    // Deep inside (within the ellipse scaled by s_in, at least b from its edge) every pixel
-    // weighs 1: that run's sums in closed form, no pixel read.
-    int i0 = u1 + 1, i1 = u1;
-    double rw = 0, rwu = 0;
-    if (s_in > 0 && e.columns(c.x(), dy, s_in, u0, u1, i0, i1)) {
-      if (i1 >= i0) {
-        const double n = i1 - i0 + 1;
-        rw = n;
-        rwu = n * (0.5 * (i0 + i1) - c.x());
-      } else {
-        i0 = u1 + 1;
-        i1 = u1;
-      }
-    }
-    auto add = [&](int u) {
+    auto at = [&](int u) {
       const double dx = u - c.x();
-      // Distance to the ellipse q = 1 to first order, (f − 1)/|∇f| with f = √q, ∇q = M·d/2:
-      // exact for a circle, and even in d, so the band stays point-symmetric about c.
-      const double q = e.q(dx, dy);
-      const double gx = e.A * dx + e.B * dy, gy = e.B * dx + e.C * dy;
-      const double g = std::sqrt(gx * gx + gy * gy);
-      const double f = std::sqrt(q);
-      const double dist = g > 0 ? 4.0 * f * (f - 1.0) / g : -1e30;
-      if (dist >= b) return;
-      double w = 1.0;
-      if (dist > -b) {
-        const double bg = bg_row + plane(1) * (u - c0.x());
-        w = (bg - row[u]) / bg * scale;
-      }
-      rw += w;
-      rwu += w * dx;
+      double f;
+      const double d = edge_distance(e, dx, dy, &f);
+      const double bg = bg_row + plane(1) * (u - c0.x());
+      visit(dx, dy, d, f, (bg - row[u]) / bg * scale);
     };
-    for (int u = u0; u < std::min(i0, u1 + 1); ++u) add(u);
-    for (int u = std::max(i1 + 1, i0); u <= u1; ++u) add(u);
-    sw += rw;
-    su += rwu;
-    sv += rw * dy;
+    for (int u = u0; u < std::min(i0, u1 + 1); ++u) at(u);
+    for (int u = std::max(i1 + 1, i0); u <= u1; ++u) at(u);
   }
+}
+
+// Pass 3: the centroid of the dot's edge band only. Each pixel's weight is known in expectation
+// away from the edge (1 deeper than `b` inside the dot's ellipse, 0 as far outside), so those
+// pixels enter with that value instead of their noisy one, and only the band is measured. A
+// point-symmetric dot (an ellipse, blurred by a symmetric kernel) centred on the band is a fixed
+// point whatever the band's width, so the centre is still the area centroid; the band must only
+// hold the blurred edge (b ≥ 2σ of the edge: kEdgeBandSigmas). The ellipse is the moments' less
+// `spread_px2`: the blur's and the pixel's σ², by which they widen the dot, so that the band is
+// centred on the edge (with the pixel's 1/12 px² alone it lies 2σ²/ρ outwards, 0.07 px for a 10 px
+// radius at 0.6 px blur, 0.45 px at 1.5 px). The band's weight is w = (bg − I)/(bg·(1 − dark/bg₀)):
+// the illumination is a gain, so the dark level scales with the background (with bg − dark
+// instead the weight inside the band grows along the gradient and pulls the centre up it).
+// Returns NaN when the band is degenerate.
+Eigen::Vector2d band_centre(const vpImage<unsigned char>& image, Eigen::Vector2d c,
+                            const Eigen::Matrix2d& moments_px2, double spread_px2,
+                            const Eigen::Vector3d& plane, const Eigen::Vector2d& c0, double dark,
+                            double b) {
+  const Eigen::Vector2d nan(std::nan(""), std::nan(""));
+  const Eigen::Matrix2d shape = moments_px2 - Eigen::Matrix2d::Identity() * spread_px2;
+  if (!(shape.determinant() > 1e-6) || !(shape.trace() > 0)) return nan;
+  const Ellipse e(shape);
+  if (!(e.rho_min > 0.3)) return nan;
+  // One round: a band off the centre by δ still gives the centroid up to the blur's tail beyond
+  // b times δ (the pixels it moves over weigh their expectation either way), so no recentring.
+  double sw = 0, su = 0, sv = 0;
+  for_band(
+      image, e, c, b, plane, c0, dark,
+      [&](double dx, double dy, double dist, double, double w_pixel) {
+        if (dist >= b) return;
+        const double w = dist > -b ? w_pixel : 1.0;
+        sw += w;
+        su += w * dx;
+        sv += w * dy;
+      },
+      // Deep inside (within the ellipse scaled by s_in, at least b from its edge) every pixel
+      // weighs 1: that run's sums in closed form, no pixel read.
+      [&](double dy, int i0, int i1) {
+        if (i1 < i0) return;
+        const double n = i1 - i0 + 1;
+        sw += n;
+        su += n * (0.5 * (i0 + i1) - c.x());
+        sv += n * dy;
+      });
   if (!(sw > 1.0)) return nan;
   return c + Eigen::Vector2d(su / sw, sv / sw);
+}
+
+// The normal distribution's upper tail Q and density φ.
+inline double upper_tail(double t) { return 0.5 * std::erfc(t / std::sqrt(2.0)); }
+inline double density(double t) { return std::exp(-0.5 * t * t) / std::sqrt(2.0 * M_PI); }
+
+// The two moments of an erf edge w(d) = Q((d − e)/σ) about a step at d = 0, over |d| < D:
+// T0 = ∫ (w − [d < 0]) dd, T1 = ∫ 2d·(w − [d < 0]) dd. Over the whole line T0 = e and
+// T1 = σ² + e²; the band cuts the tails, so both are taken in closed form over it
+// (∫Q = tQ − φ, ∫tQ = t²Q/2 + (Φ − tφ)/2).
+void edge_moments(double e, double sigma, double D, double* t0, double* t1) {
+  const double a = (-D - e) / sigma, z = (D - e) / sigma;
+  auto i0 = [](double t) { return t * upper_tail(t) - density(t); };
+  auto i1 = [](double t) {
+    return 0.5 * t * t * upper_tail(t) + 0.5 * ((1.0 - upper_tail(t)) - t * density(t));
+  };
+  const double q0 = i0(z) - i0(a), q1 = i1(z) - i1(a);
+  *t0 = sigma * q0 - D;
+  *t1 = 2.0 * e * sigma * q0 + 2.0 * sigma * sigma * q1 + D * D;
+}
+
+// σ of the blurred edge from the normalised profile within D of the ellipse of the moments less
+// the pixel's footprint: per pixel the weight w of the band (above) against its distance d, each
+// weighted by 1/f (f = √q: the scaled ellipse's area grows with f, so that the sums are per unit
+// length of the edge whatever its curvature). m0 = ∫(w − [d < 0]) and m1 = ∫2d·(w − [d < 0]) per
+// unit length are the edge's offset e and σ² + e² (the moments' ellipse lies outside the edge,
+// widened by the blur); solved for (e, σ) with the band's cut (edge_moments) by Newton. One pass
+// over the band's pixels, no fit per pixel. NaN when the edge is not measurable (σ ≫ D).
+double edge_sigma(const vpImage<unsigned char>& image, const Eigen::Vector2d& c,
+                  const Eigen::Matrix2d& moments_px2, const Eigen::Vector3d& plane,
+                  const Eigen::Vector2d& c0, double dark, double D) {
+  const double nan = std::nan("");
+  const Eigen::Matrix2d shape = moments_px2 - Eigen::Matrix2d::Identity() / 12.0;
+  if (!(shape.determinant() > 1e-6) || !(shape.trace() > 0) || !(D > 0)) return nan;
+  const Ellipse e(shape);
+  if (!(e.rho_min > D)) return nan;
+  double sn = 0, s0 = 0, s1 = 0;
+  for_band(
+      image, e, c, D, plane, c0, dark,
+      [&](double, double, double d, double f, double w) {
+        if (!(std::abs(d) < D) || !(f > 0)) return;
+        const double g = w - (d < 0 ? 1.0 : 0.0);
+        const double k = 1.0 / f;
+        sn += k;
+        s0 += k * g;
+        s1 += k * 2.0 * d * g;
+      },
+      [](double, int, int) {});
+  if (!(sn > 8.0)) return nan;
+  const double per_length = 2.0 * D / sn;  // the band is 2D wide: its length is sn / (2D)
+  const double m0 = s0 * per_length, m1 = s1 * per_length;
+  double off = m0, sigma = std::sqrt(std::max(m1 - m0 * m0, 0.01));
+  for (int it = 0; it < 12; ++it) {
+    double t0, t1, a0, a1, b0, b1;
+    const double h = 1e-5;
+    edge_moments(off, sigma, D, &t0, &t1);
+    edge_moments(off + h, sigma, D, &a0, &a1);
+    edge_moments(off, sigma + h, D, &b0, &b1);
+    const double j00 = (a0 - t0) / h, j10 = (a1 - t1) / h, j01 = (b0 - t0) / h, j11 = (b1 - t1) / h;
+    const double det = j00 * j11 - j01 * j10;
+    if (!(std::abs(det) > 1e-12)) return nan;
+    const double r0 = m0 - t0, r1 = m1 - t1;
+    const double de = (j11 * r0 - j01 * r1) / det, ds = (j00 * r1 - j10 * r0) / det;
+    off += std::max(-0.5, std::min(0.5, de));
+    sigma = std::max(0.05, sigma + std::max(-0.5 * sigma, std::min(0.5 * sigma, ds)));
+    if (std::abs(de) + std::abs(ds) < 1e-6) break;
+  }
+  // Beyond about 1.3 D the cut moments hardly change with σ: not measured. An edge with overshoot
+  // (a sharpened image: a light halo outside, a dark rim inside) has m1 < m0², σ² < 0: it ends at
+  // the floor of 0.05 px, sharper than any blur.
+  return sigma < 1.3 * D && std::abs(off) < D ? sigma : nan;
 }
 
 RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
@@ -326,8 +416,17 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
     }
     out.cov_px2 = cov.determinant() > 0.25 * cov_px2.determinant() ? cov : cov_px2;
   }
+  out.window_centre_px = c;
+  out.plane = plane;
+  out.plane_at_px = c0;
+  out.dark = dark;
+  if (opt.measure_edge) {
+    out.edge_sigma_px = edge_sigma(image, c, out.cov_px2, plane, c0, dark, opt.margin_px);
+  }
   if (opt.edge_band_px > 0) {
-    const Eigen::Vector2d cb = edge_band_centre(image, c, out.cov_px2, plane, c0, dark, opt);
+    // The blur not known here: the moments less the pixel's footprint only.
+    const Eigen::Vector2d cb =
+        band_centre(image, c, out.cov_px2, 1.0 / 12.0, plane, c0, dark, opt.edge_band_px);
     if (cb.allFinite()) c = cb;
   }
   out.centre_px = c;
@@ -366,6 +465,38 @@ RefinedDot refine_dot(const vpImage<unsigned char>& image, const Eigen::Vector2d
     out = refine_once(image, seed, cov_px2, opt);
   }
   return out;
+}
+
+Eigen::Vector2d edge_band_centre(const vpImage<unsigned char>& image, const RefinedDot& dot,
+                                 double band_px, double edge_sigma_px) {
+  if (!(band_px > 0)) throw InvalidArgument("edge_band_centre: band_px must be > 0");
+  if (!dot.ok) return dot.centre_px;
+  const double spread =
+      std::isfinite(edge_sigma_px) ? std::max(1.0 / 12.0, edge_sigma_px * edge_sigma_px) : 1.0 / 12;
+  const Eigen::Vector2d cb = band_centre(image, dot.window_centre_px, dot.cov_px2, spread,
+                                         dot.plane, dot.plane_at_px, dot.dark, band_px);
+  return cb.allFinite() ? cb : dot.window_centre_px;
+}
+
+double edge_band_reach_px(const vpImage<unsigned char>& image, const RefinedDot& dot,
+                          const RefineOptions& opt) {
+  if (!dot.ok || !(dot.cov_px2.determinant() > 0)) return 0;
+  const Eigen::Matrix2d& m = dot.cov_px2;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m);
+  const double rho_min = 2.0 * std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+  const Eigen::Vector2d c = dot.window_centre_px;
+  const double hu = 2.0 * std::sqrt(m(0, 0)), hv = 2.0 * std::sqrt(m(1, 1));  // the ellipse's box
+  const double border = std::min({c.x() - hu, image.getWidth() - 1.0 - c.x() - hu, c.y() - hv,
+                                  image.getHeight() - 1.0 - c.y() - hv});
+  return std::max(0.0, std::min(opt.margin_px + (opt.inner_scale - 1.0) * rho_min, border));
+}
+
+double edge_band_for_blur(double edge_sigma_px, double min_band_px) {
+  return std::max(min_band_px, kEdgeBandSigmas * edge_sigma_px);
+}
+
+double blur_of_edge_sigma(double edge_sigma_px) {
+  return std::sqrt(std::max(0.0, edge_sigma_px * edge_sigma_px - 1.0 / 12.0));
 }
 
 }  // namespace omni::vision

@@ -1,10 +1,13 @@
 // Circle grids: layout and detection (see circle_grid.hpp).
 #include "core/vision/circle_grid.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <opencv2/calib3d.hpp>
 #include <string>
+#include <vector>
 
 #include "core/common/error.hpp"
 #include "core/vision/blob_detect.hpp"
@@ -29,7 +32,8 @@ std::vector<Eigen::Vector3d> CircleGrid::centres_in_board() const {
   return out;
 }
 
-CircleGridCentres detect_circle_grid(const vpImage<unsigned char>& image, const CircleGrid& grid) {
+CircleGridCentres detect_circle_grid(const vpImage<unsigned char>& image, const CircleGrid& grid,
+                                     const CircleGridOptions& options) {
   if (image.getWidth() == 0 || image.getHeight() == 0) {
     throw InvalidArgument("detect_circle_grid: empty image");
   }
@@ -60,6 +64,12 @@ CircleGridCentres detect_circle_grid(const vpImage<unsigned char>& image, const 
   bo.downsample = 1;
   const std::vector<Blob> blobs = detect_blobs(image, bo);
   CircleGridCentres out;
+  RefineOptions refine;
+  refine.measure_edge = true;
+  if (options.edge_band_px > 0) refine.edge_band_px = options.edge_band_px;
+  refine.check();
+  std::vector<RefinedDot> dots;
+  dots.reserve(found.size());
   for (size_t k = 0; k < found.size(); ++k) {
     const Eigen::Vector2d c(found[k].x, found[k].y);
     double spacing = std::numeric_limits<double>::infinity();
@@ -79,14 +89,65 @@ CircleGridCentres detect_circle_grid(const vpImage<unsigned char>& image, const 
                               std::to_string(k % grid.cols) + " near (" + std::to_string(c.x()) +
                               ", " + std::to_string(c.y()) + ") px";
     if (!best) throw NotVisibleError(what + " grid: " + where + ": no dark blob there");
-    RefineOptions refine;
-    refine.edge_band_px = kCircleGridEdgeBandPx;
     const RefinedDot rd = refine_dot(image, best->centre_px, best->cov_px2, refine);
     if (!rd.ok) throw NotVisibleError(what + " grid: " + where + ": centre not refined");
-    out.max_refine_shift_px = std::max(out.max_refine_shift_px, (rd.centre_px - c).norm());
-    out.centres_px.push_back(rd.centre_px);
+    dots.push_back(rd);
+  }
+  // The image's blur, pooled over its dots (the median: a dot whose profile a neighbour's edge
+  // reaches does not move it), and the band it needs. One band for the whole image, so that its
+  // centres are alike; a dot whose window (or the image) cannot hold that band, which would cut
+  // the edge's tails and bias its centre, takes the window's centroid instead (noisier, and
+  // pulled slightly up the illumination gradient: docs/calibration.md "The band's width").
+  std::vector<double> sigmas;
+  for (const RefinedDot& rd : dots)
+    if (std::isfinite(rd.edge_sigma_px)) sigmas.push_back(rd.edge_sigma_px);
+  if (2 * sigmas.size() > dots.size()) {
+    const size_t mid = sigmas.size() / 2;
+    std::nth_element(sigmas.begin(), sigmas.begin() + mid, sigmas.end());
+    out.edge_sigma_px = sigmas[mid];
+    out.edge_blur_px = blur_of_edge_sigma(out.edge_sigma_px);
+    out.edge_band_px = edge_band_for_blur(out.edge_sigma_px);
+  }
+  // A given band (or the window): the first pass's centres.
+  if (options.edge_band_px >= 0) out.edge_band_px = options.edge_band_px;
+  for (size_t k = 0; k < dots.size(); ++k) {
+    Eigen::Vector2d centre = dots[k].centre_px;
+    if (options.edge_band_px < 0) {
+      if (out.edge_band_px > 0 && out.edge_band_px <= edge_band_reach_px(image, dots[k], refine)) {
+        centre = edge_band_centre(image, dots[k], out.edge_band_px, out.edge_sigma_px);
+      } else {
+        centre = dots[k].window_centre_px;
+        ++out.window_centroid_dots;
+      }
+    }
+    const Eigen::Vector2d c(found[k].x, found[k].y);
+    out.max_refine_shift_px = std::max(out.max_refine_shift_px, (centre - c).norm());
+    out.centres_px.push_back(centre);
   }
   return out;
+}
+
+std::string CircleGridCentres::centre_method() const {
+  if (!std::isfinite(edge_sigma_px)) return "edge not measured: window centroid";
+  char buf[160];
+  // Below the pixel's own 0.29 px the edge has overshoot (a sharpened image).
+  const int n =
+      edge_sigma_px * edge_sigma_px < 1.0 / 12
+          ? std::snprintf(buf, sizeof buf,
+                          "edge sigma %.2f px (sharper than the pixel): ", edge_sigma_px)
+          : std::snprintf(buf, sizeof buf, "edge sigma %.2f px (blur %.2f px): ", edge_sigma_px,
+                          edge_blur_px);
+  if (window_centroid_dots == 0) {
+    std::snprintf(buf + n, sizeof buf - n, "edge band %.2f px", edge_band_px);
+  } else if (window_centroid_dots < centres_px.size()) {
+    std::snprintf(buf + n, sizeof buf - n,
+                  "edge band %.2f px, window centroid on %zu dots whose window cannot hold it",
+                  edge_band_px, window_centroid_dots);
+  } else {
+    std::snprintf(buf + n, sizeof buf - n, "window centroid (the edge band would need %.2f px)",
+                  edge_band_px);
+  }
+  return buf;
 }
 
 }  // namespace omni::vision

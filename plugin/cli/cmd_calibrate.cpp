@@ -265,6 +265,15 @@ void write_intrinsics_report(const std::string& path, const CalibrateArgs& a,
   for (const omni::FrameOutcome& f : run.frames) {
     nlohmann::json j = {{"file", f.file}, {"used", f.used}, {"reason", f.reason}};
     j["rms_px"] = f.used ? nlohmann::json(f.rms_px) : nlohmann::json(nullptr);
+    if (board.kind == omni::vision::CalibrationBoard::Kind::kCircleGrid) {
+      auto number = [](double x) {
+        return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
+      };
+      j["edge_sigma_px"] = number(f.edge_sigma_px);
+      j["edge_blur_px"] = number(f.edge_blur_px);
+      j["edge_band_px"] = number(f.edge_band_px);
+      j["centres"] = f.centres;
+    }
     frames.push_back(j);
   }
   doc["frames"] = frames;
@@ -363,7 +372,8 @@ int run_intrinsics(const CalibrateArgs& a) {
   }
   for (const omni::FrameOutcome& f : run.frames) {
     if (f.used) {
-      std::printf("  %s: used, rms %.4f px per point\n", f.file.c_str(), f.rms_px);
+      std::printf("  %s: used, rms %.4f px per point%s%s\n", f.file.c_str(), f.rms_px,
+                  f.centres.empty() ? "" : "; ", f.centres.c_str());
     } else {
       std::printf("  %s: skipped: %s\n", f.file.c_str(), f.reason.c_str());
       std::fprintf(stderr, "  skipped %s: %s\n", f.file.c_str(), f.reason.c_str());

@@ -20,6 +20,8 @@ out=$("$omni" calibrate intrinsics --images "$work/img" --board "$board" --out "
 echo "$out"
 echo "$out" | grep -qF "4 of 5 images used" || fail "no frame count: $out"
 echo "$out" | grep -qF "per point" || fail "RMS convention not said: $out"
+echo "$out" | grep -qF "grid36-01.pgm: used, rms" || fail "no frame line: $out"
+echo "$out" | grep -F "grid36-01.pgm: used" | grep -qF "edge sigma" || fail "blur not said: $out"
 echo "$out" | grep -qF "notes.txt: skipped: not an image" || fail "non-image not reported: $out"
 grep -qF "perspectiveProjWithDistortion" "$work/cam.xml" || fail "no camera XML"
 python3 - "$work/cam.json" <<'PY' || fail "report"
@@ -30,6 +32,7 @@ f = {x["file"].rsplit("/", 1)[1]: x for x in r["frames"]}
 assert len(f) == 5, f
 assert not f["notes.txt"]["used"] and f["notes.txt"]["reason"].startswith("not an image"), f
 assert all(f["grid36-0%d.pgm" % i]["used"] and f["grid36-0%d.pgm" % i]["rms_px"] > 0 for i in range(1, 5))
+assert all(0 < f["grid36-0%d.pgm" % i]["edge_sigma_px"] < 3 and f["grid36-0%d.pgm" % i]["edge_blur_px"] >= 0 and "edge sigma" in f["grid36-0%d.pgm" % i]["centres"] for i in range(1, 5)), f
 assert all(r["sigma"][k] > 0 for k in ("px", "py", "u0", "v0", "kud")), r["sigma"]
 assert len(r["covariance"]) == 5 and r["image_width_px"] == 640
 PY

@@ -30,3 +30,5 @@ omni_add_test(calibration_intrinsics_coverage_test SOURCES intrinsics_coverage_t
   LINK omni_calib_testkit omni::sim LABELS slow)
 omni_add_test(calibration_dot_target_intrinsics_test SOURCES dot_target_intrinsics_test.cpp
   LINK omni::calibration omni::sim)
+omni_add_test(calibration_circle_grid_blur_test SOURCES circle_grid_blur_test.cpp
+  LINK omni_calib_testkit omni::sim)
