@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <thread>
 
 #include "core/common/error.hpp"
 #include "core/sim/render.hpp"
@@ -122,15 +123,36 @@ std::size_t RigCameraRenderer::render(const std::vector<std::optional<Rigid3d>>&
     const float bg = static_cast<float>(rig_.formation.background);
     // Averaged over the exposure; an instant without the target (hidden) contributes background.
     sum_.assign(static_cast<std::size_t>(ww) * wh, 0.0f);
-    for (const auto& s : samples) {
-      if (!s) {
-        for (float& v : sum_) v += bg;
-        continue;
+    // Rows [y0, y1) of the window, rendered as a window of their own widened by `overlap` rows
+    // on each side: a pixel depends on its neighbours only through the blur, whose kernel reaches
+    // 3σ, so the rows kept are the whole window's to the bit.
+    const int overlap = 4 + static_cast<int>(std::ceil(3.0 * clean.blur_sigma_px));
+    const auto render_rows = [&](int y0, int y1) {
+      const int r0 = std::max(0, y0 - overlap), r1 = std::min(wh, y1 + overlap);
+      camera::Intrinsicsd rows = shifted;
+      rows.v0 -= r0;
+      for (const auto& s : samples) {
+        float* sum = sum_.data() + static_cast<std::size_t>(y0) * ww;
+        const std::size_t n = static_cast<std::size_t>(y1 - y0) * ww;
+        if (!s) {
+          for (std::size_t i = 0; i < n; ++i) sum[i] += bg;
+          continue;
+        }
+        const vpImage<unsigned char> part =
+            sim::render(rows, static_cast<unsigned>(ww), static_cast<unsigned>(r1 - r0),
+                        {sim::PlanarObject{*s, rig_.target}}, clean, 0);
+        const unsigned char* kept = part.bitmap + static_cast<std::size_t>(y0 - r0) * ww;
+        for (std::size_t i = 0; i < n; ++i) sum[i] += kept[i];
       }
-      const vpImage<unsigned char> part =
-          sim::render(shifted, static_cast<unsigned>(ww), static_cast<unsigned>(wh),
-                      {sim::PlanarObject{*s, rig_.target}}, clean, 0);
-      for (std::size_t i = 0; i < sum_.size(); ++i) sum_[i] += part.bitmap[i];
+    };
+    // Two halves on two threads: the emulator's frame waits for its render, and a frame's
+    // render is most of the time from its exposure to the client's point.
+    if (wh >= 4 * overlap) {
+      std::thread upper(render_rows, 0, wh / 2);
+      render_rows(wh / 2, wh);
+      upper.join();
+    } else {
+      render_rows(0, wh);
     }
     drawn_ = samples;
     drawn_window_ = win;

@@ -1,12 +1,15 @@
-// The emulated rig's renderer (drivers/emulators/rig_camera_renderer.hpp): a region of the sensor
-// holds exactly the whole frame's pixels there (black beyond the sensor), and a frame whose scene
-// did not change reuses the last clean render and is the same image a fresh render gives.
+// The emulated rig's renderer (drivers/emulators/rig_camera_renderer.hpp): without noise and
+// gradient its frame is core/sim's render of the whole frame, pixel for pixel (the window, its two
+// halves rendered on two threads); a region of the sensor holds exactly the whole frame's pixels
+// there (black beyond the sensor); a frame whose scene did not change reuses the last clean render
+// and is the same image a fresh render gives.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <string>
 #include <vector>
 
+#include "core/sim/render.hpp"
 #include "core/sim/rig.hpp"
 #include "drivers/emulators/rig_camera_renderer.hpp"
 
@@ -35,6 +38,25 @@ bool same_pixels(const vpImage<unsigned char>& a, const vpImage<unsigned char>& 
 }
 
 }  // namespace
+
+TEST_CASE("without noise and gradient the frame is core/sim's render of the whole frame",
+          "[emulators]") {
+  Scene scene;
+  scene.rig.formation.noise_sigma_grey = 0;
+  scene.rig.formation.gradient = 0;
+  for (const double blur : {0.6, 1.3}) {
+    scene.rig.formation.blur_sigma_px = blur;
+    RigCameraRenderer renderer(scene.rig);
+    vpImage<unsigned char> frame;
+    const auto poses = scene.still();
+    REQUIRE(renderer.render(poses, frame) > 0);
+    const vpImage<unsigned char> whole =
+        sim::render(scene.rig.main.intrinsics, scene.rig.main.width_px, scene.rig.main.height_px,
+                    {sim::PlanarObject{*poses.front(), scene.rig.target}}, scene.rig.formation, 0);
+    INFO("blur " << blur << " px");
+    CHECK(same_pixels(frame, whole));
+  }
+}
 
 TEST_CASE("a region of the sensor holds the whole frame's pixels there, black beyond it",
           "[emulators]") {
