@@ -167,6 +167,9 @@ IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsign
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.max_num_iterations = 100;
+  // The start is a solution of (nearly) the same problem: Gauss-Newton steps from the first
+  // iteration (Ceres's default radius, 1e4, took 8-15 iterations to 1e-14 instead of 3-9).
+  so.initial_trust_region_radius = 1e8;
   // A bias round's fit only sets the next corrections (which move by far less than a
   // thousandth of a pixel when the model moves by 1e-10 of itself); the last fit is the result.
   so.function_tolerance = finish ? 1e-14 : 1e-10;
@@ -264,6 +267,7 @@ camera::Intrinsicsd fit_without_distortion(const std::vector<IntrinsicsView>& vi
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.max_num_iterations = 100;
+  so.initial_trust_region_radius = 1e8;  // it starts from the distorted solution
   // One thread: Ceres sums the threads' partial gradients in the order they finish, so two
   // threads give results that differ from run to run in the ninth digit; the same images must
   // give the same camera.
