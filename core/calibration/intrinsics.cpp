@@ -180,8 +180,11 @@ IntrinsicsResult calibrate_once(const std::vector<IntrinsicsView>& views, unsign
   so.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  if (!std::isfinite(summary.final_cost) || summary.termination_type == ceres::FAILURE) {
-    throw CalibrationError("intrinsics: refinement failed: " + summary.message);
+  // A fit that ran out of iterations is not a minimum: its camera and covariance would be
+  // reported as if it were.
+  if (!std::isfinite(summary.final_cost) || summary.termination_type != ceres::CONVERGENCE) {
+    throw CalibrationError("intrinsics: the refinement did not converge (" + summary.message +
+                           "): check the board file's size and the detected points");
   }
   IntrinsicsResult out;
   out.width = width;
@@ -274,8 +277,9 @@ camera::Intrinsicsd fit_without_distortion(const std::vector<IntrinsicsView>& vi
   so.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  if (!std::isfinite(summary.final_cost) || summary.termination_type == ceres::FAILURE) {
-    throw CalibrationError("intrinsics: the fit without distortion failed: " + summary.message);
+  if (!std::isfinite(summary.final_cost) || summary.termination_type != ceres::CONVERGENCE) {
+    throw CalibrationError("intrinsics: the fit without distortion did not converge (" +
+                           summary.message + ")");
   }
   *rms_px = std::sqrt(2 * summary.final_cost / static_cast<double>(n));
   return camera::Intrinsicsd{k[0], k[1], k[2], k[3], 0, 0};
