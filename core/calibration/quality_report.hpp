@@ -31,8 +31,12 @@ struct QualityLimits {
   double max_encoder_sigma_deg = 0.05;
   /// Largest σ inflation along any direction of the Jacobi-scaled normal matrix (1/√λ_min):
   /// how much worse one combination of parameters is known than its members alone. Above it
-  /// the normal matrix is near singular and the weakest direction is named.
-  double max_sigma_inflation = 1e5;
+  /// the normal matrix is near singular and the weakest direction is named. The limit guards
+  /// the numerics: the covariance's rounding grows as the inflation squared (9e-8 of σ at 1e5),
+  /// so 1e6 keeps it near 1e-5 of σ. What a weak direction costs in millimetres and degrees is
+  /// judged by the axis and encoder σ gates and by each point's Σ_p (docs/calibration.md
+  /// "Quality gates"): better data can raise the inflation while no σ grows.
+  double max_sigma_inflation = 1e6;
   /// The solution is re-solved from a start moved by 1σ of every model parameter; it must come
   /// back within this many σ (a well-defined minimum).
   double max_restart_shift_sigma = 0.05;

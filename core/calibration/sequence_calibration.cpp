@@ -169,12 +169,10 @@ OutsideInData outside_in_from_sequence(const std::string& dir, const Checkerboar
         r.view.sweep_axis = f.tag == "axis1" ? 1 : 2;
         r.view.pan_reading_rad = f.pan_reading_rad;
         r.view.tilt_reading_rad = f.tilt_reading_rad;
-        // cornerSubPix's corners for now (docs/accuracy.md, rig 9): the unbiased ones make the
-        // outside-in bundle's near-singular gate refuse the reference rig (σ inflation 5e4 →
-        // 1.5e5: the gate is relative to the best-determined directions, which they improve).
-        vision::CheckerboardOptions opencv;
-        opencv.refinement = vision::CornerRefinement::kOpenCV;
-        r.view.corners_px = vision::detect_checkerboard_corners(img, board, opencv).corners_px;
+        // The unbiased corner refinement (docs/vision.md "Corner refinement"): cornerSubPix's
+        // error follows each view's geometry, which turns smoothly with the board, so it does
+        // not average out and biased the encoder curves (docs/accuracy.md, rig 9).
+        r.view.corners_px = vision::detect_checkerboard_corners(img, board).corners_px;
       }
       r.ok = true;
     } catch (const std::exception& e) {
