@@ -42,6 +42,11 @@ omni::cli::Registrar reg{
                      "RANDOM: render and measure T2 and R29 this many times per rig (other "
                      "noise, the same calibration)")
           ->capture_default_str();
+      app.add_option("--calibration-repeats", a->study.calibration_repeats,
+                     "RANDOM: render and calibrate the calibration runs this many times per rig "
+                     "(other noise); repetition k is measured with calibration k mod this "
+                     "(at most --repeats)")
+          ->capture_default_str();
       app.add_option("--json", a->json_path, "write the result as JSON");
       app.add_option("--repeatability-deg", a->study.repeatability_deg,
                      "override the encoder repeatability sigma [deg] of every bundle (printed "

@@ -126,6 +126,7 @@ class RandomStudy {
                    {"first_seed", opt_.first_seed},
                    {"calib_step_deg", opt_.calib_step_deg},
                    {"measure_repeats", opt_.measure_repeats},
+                   {"calibration_repeats", opt_.calibration_repeats},
                    {"harmonic_bound_deg", opt_.harmonic_bound_deg},
                    {"max_point_sigma_mm", opt_.max_point_sigma_mm},
                    {"repeatability_override_deg",
@@ -172,21 +173,32 @@ class RandomStudy {
     sim::save_rig_with_target(rig, dir + "/rig.json");
     (*out)["rig"] = rig_summary(rig, seed);
     auto rep = [&](const std::string& what) { report(what, s); };
-    const std::string outside =
-        render_sequence(rig, "calib-outside", seed, opt_.calib_step_deg, dir, opt_.threads, rep);
-    const std::string inside =
-        render_sequence(rig, "calib-inside", seed, opt_.calib_step_deg, dir, opt_.threads, rep);
-
-    const MethodCalibrations cal = calibrate_all(outside, inside, bundle_options(opt_), rep);
+    // Calibration c rendered with noise seed S + c·kRepeatSeedStep (c = 0: the rig's seed) in
+    // its own folder, removed once calibrated unless the images are kept.
+    std::vector<MethodCalibrations> cals;
+    for (int c = 0; c < opt_.calibration_repeats; ++c) {
+      const uint64_t noise_seed = seed + static_cast<uint64_t>(c) * kRepeatSeedStep;
+      const std::string cal_dir = c == 0 ? dir : dir + "/calibration-" + std::to_string(c);
+      const std::string outside = render_sequence(rig, "calib-outside", noise_seed,
+                                                  opt_.calib_step_deg, cal_dir, opt_.threads, rep);
+      const std::string inside = render_sequence(rig, "calib-inside", noise_seed,
+                                                 opt_.calib_step_deg, cal_dir, opt_.threads, rep);
+      cals.push_back(calibrate_all(outside, inside, bundle_options(opt_), rep));
+      if (c > 0 && !opt_.keep_images) {
+        std::error_code ec;
+        fs::remove_all(cal_dir, ec);
+      }
+    }
+    const MethodCalibrations& cal = cals.front();
     (*out)["detection"] = {{"outside_frames_used", cal.outside_report.frames_used},
                            {"outside_frames_skipped", cal.outside_report.skipped.size()},
                            {"inside_frames_used", cal.inside_report.frames_used},
                            {"inside_skipped", cal.inside_report.skipped.size()},
                            {"inside_association", cal.inside_report.association}};
 
-    // Each test rendered opt_.measure_repeats times (other image and reading noise, the same rig
-    // and calibration): repetition 0 with the rig's seed, repetition k with seed +
-    // k·kRepeatSeedStep.
+    // Each test rendered opt_.measure_repeats times (other image and reading noise, the same rig):
+    // repetition 0 with the rig's seed, repetition k with seed + k·kRepeatSeedStep, measured
+    // with calibration k mod calibration_repeats.
     std::map<std::string, std::vector<io::Sequence>> tests;
     for (int k = 0; k < opt_.measure_repeats; ++k) {
       const uint64_t noise_seed = seed + static_cast<uint64_t>(k) * kRepeatSeedStep;
@@ -199,13 +211,26 @@ class RandomStudy {
     json methods = json::object();
     for (const char* m : kMethods) {
       json j;
-      const auto it = cal.accepted.find(m);
-      if (it == cal.accepted.end()) {
-        j = {{"refused", true}, {"reason", cal.refused.at(m)}};
+      // A method is refused on the rig when any of its calibrations is; the first reason given.
+      int refused = 0;
+      std::string reason;
+      for (size_t c = 0; c < cals.size(); ++c) {
+        const auto r = cals[c].refused.find(m);
+        if (r == cals[c].refused.end()) continue;
+        if (refused++ == 0) {
+          reason = c == 0 ? r->second
+                          : fmt::format("calibration {} of {} (noise seed {}): {}", c + 1,
+                                        cals.size(), seed + c * kRepeatSeedStep, r->second);
+        }
+      }
+      if (refused > 0) {
+        j = {{"refused", true}, {"reason", reason}};
+        if (cals.size() > 1) j["calibrations_refused"] = refused;
         ++totals_[m].refused;
         methods[m] = j;
         continue;
       }
+      const auto it = cal.accepted.find(m);
       j["refused"] = false;
       // What the bundle learnt of the noise, beside the rig's truth ("rig": *_repeatability_deg).
       const NoiseEstimates& nz = it->second.noise;
@@ -223,7 +248,10 @@ class RandomStudy {
       for (const char* e : kTests) {
         report(std::string("measure ") + e + " " + m, s);
         MethodScore one;
-        for (const io::Sequence& seq : tests[e]) {
+        std::vector<MethodScore> groups(cals.size());  // the points of each calibration
+        for (size_t k = 0; k < tests[e].size(); ++k) {
+          const io::Sequence& seq = tests[e][k];
+          const Calibration& calibration = cals[k % cals.size()].accepted.at(m);
           MeasureSequenceOptions mo;
           mo.csv_path = seq.dir + "/points-" + m + ".csv";
           mo.frame.max_sigma_m = opt_.max_point_sigma_mm * 1e-3;
@@ -231,8 +259,9 @@ class RandomStudy {
             mo.detect.pose.method = vision::PoseOptions::Method::kCornerP4P;
             mo.detect.pose.bias_correction = false;
           }
-          const std::vector<MeasuredRow> rows = measure_sequence(it->second, seq.dir, mo);
-          score_sequence(e, seq, rows, &one, &it->second);
+          const std::vector<MeasuredRow> rows = measure_sequence(calibration, seq.dir, mo);
+          score_sequence(e, seq, rows, &one);
+          score_sequence(e, seq, rows, &groups[k % cals.size()], &calibration);
           score_sequence(e, seq, rows, &all_[std::string(m) + "/" + e]);
         }
         j[e] = method_json(one, true, false);
@@ -240,7 +269,10 @@ class RandomStudy {
         add_sampling(one, &j[e]);
         // The NEES mean's spread with the shared calibration error, and whether this rig's NEES
         // lies within its two-sided 99 % (normal approximation) of 3.
-        const double shared = nees_mean_sigma_shared(one, it->second.covariance);
+        std::vector<const Calibration::Covariance*> covariances;
+        for (const MethodCalibrations& c : cals)
+          covariances.push_back(&c.accepted.at(m).covariance);
+        const double shared = nees_mean_sigma_shared(groups, covariances);
         j[e]["nees_sampling_sigma_shared"] = std::isfinite(shared) ? json(shared) : json(nullptr);
         j[e]["nees_consistent_shared_99"] =
             std::isfinite(shared) && std::abs(one.nees.mean() - 3.0) <= 2.5758 * shared;

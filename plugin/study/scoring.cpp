@@ -189,10 +189,13 @@ nlohmann::json score_sequence(const std::string& experiment, const io::Sequence&
           {"nees", nees}};
 }
 
-double nees_mean_sigma_shared(const MethodScore& m, const Calibration::Covariance& s) {
+namespace {
+
+// Σ_{i≠j} tr(M_i S M_j S) over the points of m (those with a calibration Jacobian), or NaN.
+double shared_cross_terms(const MethodScore& m, const Calibration::Covariance& s) {
   using Square = Eigen::Matrix<double, Calibration::kNumParameters, Calibration::kNumParameters>;
   const size_t n = m.calibration_jacobians.size();
-  if (n == 0 || n != m.point_covariances.size()) return std::nan("");
+  if (n != m.point_covariances.size()) return std::nan("");
   // Σ_{i≠j} tr(M_i S M_j S) = tr((T S)²) − Σ_i tr((M_i S)²), T = Σ_i M_i.
   Square t = Square::Zero();
   double diagonal = 0;
@@ -204,9 +207,27 @@ double nees_mean_sigma_shared(const MethodScore& m, const Calibration::Covarianc
     t += mi;
   }
   const Square ts = t * s;
-  const double cross = (ts * ts).trace() - diagonal;
+  return (ts * ts).trace() - diagonal;
+}
+
+}  // namespace
+
+double nees_mean_sigma_shared(const std::vector<MethodScore>& groups,
+                              const std::vector<const Calibration::Covariance*>& s) {
+  if (groups.size() != s.size()) return std::nan("");
+  size_t n = 0;
+  double cross = 0;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    n += groups[g].calibration_jacobians.size();
+    cross += shared_cross_terms(groups[g], *s[g]);
+  }
+  if (n == 0) return std::nan("");
   const double nd = static_cast<double>(n);
   return std::sqrt(std::max(0.0, 6.0 * nd + 2.0 * cross)) / nd;
+}
+
+double nees_mean_sigma_shared(const MethodScore& m, const Calibration::Covariance& s) {
+  return nees_mean_sigma_shared(std::vector<MethodScore>{m}, {&s});
 }
 
 nlohmann::json method_json(const MethodScore& m, bool with_uncertainty, bool v7) {

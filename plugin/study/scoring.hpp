@@ -76,6 +76,12 @@ struct MethodScore {
 /// M_i = J_iᵀ Σ_i⁻¹ J_i, not 6/n. NaN without points or Jacobians.
 double nees_mean_sigma_shared(const MethodScore& m, const Calibration::Covariance& s);
 
+/// The same for points of several independent calibrations: the points of groups[g] share the
+/// error of calibration g (covariance s[g]) and no other, so only pairs within a group add to
+/// the variance. NaN without points or Jacobians.
+double nees_mean_sigma_shared(const std::vector<MethodScore>& groups,
+                              const std::vector<const Calibration::Covariance*>& s);
+
 /// Scores the measured rows of one sequence of `experiment` ("T2": distances from the first
 /// position; "R29": adjacent positions; "V7": the pairs "… end1"/"… end2") against the truth of
 /// `seq` (the object named "target"), adding to `score`. Returns the per-sequence detail:

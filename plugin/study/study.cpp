@@ -276,6 +276,11 @@ void StudyOptions::check() const {
     throw InvalidArgument("study: measure_repeats must be in [1, 100], got " +
                           std::to_string(measure_repeats));
   }
+  if (calibration_repeats < 1 || calibration_repeats > measure_repeats) {
+    throw InvalidArgument("study: calibration_repeats must be in [1, measure_repeats = " +
+                          std::to_string(measure_repeats) + "], got " +
+                          std::to_string(calibration_repeats));
+  }
   if (measure_repeats != 1 && experiment != "RANDOM") {
     throw InvalidArgument("study: measure_repeats is for RANDOM only (use --seeds)");
   }

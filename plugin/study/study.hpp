@@ -37,6 +37,12 @@ struct StudyOptions {
   /// RANDOM: T2 and R29 rendered and measured this many times per rig (other image and reading
   /// noise, the same calibration), so each rig's NEES and coverage rest on enough points.
   int measure_repeats = 1;
+  /// RANDOM: the calibration runs rendered and calibrated this many times per rig (other noise);
+  /// measurement repetition k uses calibration k mod calibration_repeats. With as many
+  /// calibrations as repetitions every repetition is an independent run of the whole instrument,
+  /// so a rig's NEES judges Σ_p including its calibration part, which one calibration shared by
+  /// every point cannot (docs/accuracy.md "Random rigs"). At most measure_repeats.
+  int calibration_repeats = 1;
   /// Override of the encoder repeatability σ [deg] given to every bundle (< 0: none, the
   /// calibration's own); `omnimeter study` prints it when used.
   double repeatability_deg = -1;

@@ -67,51 +67,105 @@ TEST_CASE("the A + L/K line of hand-made length errors", "[study][scoring]") {
   CHECK(fit_length_line({}, {}).a_mm == 0);
 }
 
-TEST_CASE("the NEES mean's spread when points share one calibration's error", "[study][scoring]") {
-  // Points whose errors share δ ~ N(0, S) through J_i, plus their own noise D_i, with the honest
-  // Σ_i = J_i S J_iᵀ + D_i: the formula against the spread of the NEES mean over many draws.
-  constexpr int kP = omni::Calibration::kNumParameters;
-  std::mt19937 rng(7);
-  std::normal_distribution<double> g(0.0, 1.0);
-  const int n = 40;
+namespace {
+
+constexpr int kP = omni::Calibration::kNumParameters;
+using Square = Eigen::Matrix<double, kP, kP>;
+
+// Points whose errors share δ ~ N(0, S) through J_i, plus their own noise D_i, with the honest
+// Σ_i = J_i S J_iᵀ + D_i.
+struct SharedPoints {
+  Square s;
   omni::study::MethodScore m;
-  Eigen::Matrix<double, kP, kP> root;
+  std::vector<Eigen::Matrix3d> own;
+};
+
+SharedPoints shared_points(int n, std::mt19937* rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  SharedPoints p;
+  Square root;
   for (int r = 0; r < kP; ++r)
-    for (int c = 0; c < kP; ++c) root(r, c) = (c <= r ? g(rng) : 0.0);
-  const Eigen::Matrix<double, kP, kP> s = 1e-8 * root * root.transpose();
-  std::vector<Eigen::Matrix3d> own(n);
+    for (int c = 0; c < kP; ++c) root(r, c) = (c <= r ? g(*rng) : 0.0);
+  p.s = 1e-8 * root * root.transpose();
   for (int i = 0; i < n; ++i) {
     Eigen::Matrix<double, 3, kP> j;
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < kP; ++c) j(r, c) = g(rng);
-    own[i] = 1e-8 * (1.0 + i % 5) * Eigen::Matrix3d::Identity();
-    m.calibration_jacobians.push_back(j);
-    m.point_covariances.push_back(j * s * j.transpose() + own[i]);
+      for (int c = 0; c < kP; ++c) j(r, c) = g(*rng);
+    p.own.push_back(1e-8 * (1.0 + i % 5) * Eigen::Matrix3d::Identity());
+    p.m.calibration_jacobians.push_back(j);
+    p.m.point_covariances.push_back(j * p.s * j.transpose() + p.own.back());
   }
-  const double predicted = omni::study::nees_mean_sigma_shared(m, s);
-  // Shared error makes the spread larger than independent points' √(6/n).
-  CHECK(predicted > 1.5 * std::sqrt(6.0 / n));
-  const Eigen::LLT<Eigen::Matrix<double, kP, kP>> ls(s);
+  return p;
+}
+
+// The spread of the NEES mean over many draws when point i's error comes from calibration
+// i % calibrations, each drawing its own δ (mean through *avg).
+double drawn_spread(const SharedPoints& p, int calibrations, std::mt19937* rng, double* avg) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::LLT<Square> ls(p.s);
+  const size_t n = p.own.size();
   const int draws = 4000;
   double sum = 0, sum2 = 0;
   for (int d = 0; d < draws; ++d) {
-    Eigen::Matrix<double, kP, 1> z;
-    for (int k = 0; k < kP; ++k) z[k] = g(rng);
-    const Eigen::Matrix<double, kP, 1> delta = ls.matrixL() * z;
+    std::vector<Eigen::Matrix<double, kP, 1>> delta(calibrations);
+    for (auto& dc : delta) {
+      Eigen::Matrix<double, kP, 1> z;
+      for (int k = 0; k < kP; ++k) z[k] = g(*rng);
+      dc = ls.matrixL() * z;
+    }
     double mean = 0;
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d eps(g(rng), g(rng), g(rng));
-      const Eigen::Vector3d e =
-          m.calibration_jacobians[i] * delta + own[i].diagonal().cwiseSqrt().cwiseProduct(eps);
-      mean += e.dot(m.point_covariances[i].inverse() * e) / n;
+    for (size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d eps(g(*rng), g(*rng), g(*rng));
+      const Eigen::Vector3d e = p.m.calibration_jacobians[i] * delta[i % calibrations] +
+                                p.own[i].diagonal().cwiseSqrt().cwiseProduct(eps);
+      mean += e.dot(p.m.point_covariances[i].inverse() * e) / static_cast<double>(n);
     }
     sum += mean;
     sum2 += mean * mean;
   }
-  const double avg = sum / draws, sd = std::sqrt(sum2 / draws - avg * avg);
+  *avg = sum / draws;
+  return std::sqrt(sum2 / draws - *avg * *avg);
+}
+
+}  // namespace
+
+TEST_CASE("the NEES mean's spread when points share one calibration's error", "[study][scoring]") {
+  std::mt19937 rng(7);
+  const int n = 40;
+  const SharedPoints p = shared_points(n, &rng);
+  const double predicted = omni::study::nees_mean_sigma_shared(p.m, p.s);
+  // Shared error makes the spread larger than independent points' √(6/n).
+  CHECK(predicted > 1.5 * std::sqrt(6.0 / n));
+  double avg = 0;
+  const double sd = drawn_spread(p, 1, &rng, &avg);
   INFO("NEES mean " << avg << ", spread " << sd << " against predicted " << predicted);
   CHECK(avg == Approx(3.0).margin(0.1));
   CHECK(sd == Approx(predicted).epsilon(0.08));
   // No shared error: the independent √(6/n).
-  CHECK(omni::study::nees_mean_sigma_shared(m, decltype(s)::Zero()) == Approx(std::sqrt(6.0 / n)));
+  CHECK(omni::study::nees_mean_sigma_shared(p.m, Square::Zero()) == Approx(std::sqrt(6.0 / n)));
+}
+
+TEST_CASE("the NEES mean's spread when points come from several independent calibrations",
+          "[study][scoring]") {
+  // The same points, point i measured with calibration i % 4 (each its own δ, one S): only
+  // pairs of one calibration share an error.
+  std::mt19937 rng(11);
+  const int n = 40, calibrations = 4;
+  const SharedPoints p = shared_points(n, &rng);
+  std::vector<omni::study::MethodScore> groups(calibrations);
+  for (int i = 0; i < n; ++i) {
+    groups[i % calibrations].calibration_jacobians.push_back(p.m.calibration_jacobians[i]);
+    groups[i % calibrations].point_covariances.push_back(p.m.point_covariances[i]);
+  }
+  const std::vector<const Square*> s(calibrations, &p.s);
+  const double predicted = omni::study::nees_mean_sigma_shared(groups, s);
+  const double one = omni::study::nees_mean_sigma_shared(p.m, p.s);
+  CHECK(predicted < 0.75 * one);
+  CHECK(predicted > std::sqrt(6.0 / n));
+  double avg = 0;
+  const double sd = drawn_spread(p, calibrations, &rng, &avg);
+  INFO("NEES mean " << avg << ", spread " << sd << " against predicted " << predicted
+                    << " (one calibration: " << one << ")");
+  CHECK(avg == Approx(3.0).margin(0.1));
+  CHECK(sd == Approx(predicted).epsilon(0.08));
 }
