@@ -57,7 +57,7 @@ omni::cli::Registrar reg{
           ->check(CLI::NonNegativeNumber)
           ->capture_default_str();
       app.add_option("--max-sigma-mm", a->study.max_point_sigma_mm,
-                     "RANDOM: refuse points whose largest sigma exceeds this [mm] (default: "
+                     "refuse points whose largest sigma exceeds this [mm] (default: "
                      "1 mm / 5, the study's failure threshold over 5 sigma; 0: no limit)")
           ->check(CLI::NonNegativeNumber)
           ->capture_default_str();

@@ -51,17 +51,25 @@ std::string format_study(const json& r) {
     }
     return out;
   }
-  out += fmt::format("{:<28} {:>14} {:>14} {:>10} {:>12} {:>10}\n", "calibration/pose",
-                     "mean |e| mm", "max |e| mm", "points", "coverage95", "NEES");
+  if (r.contains("max_point_sigma_mm")) {
+    out += fmt::format("points refused above a largest sigma of {} mm (0: no limit)\n",
+                       num(r, "max_point_sigma_mm"));
+  }
+  out +=
+      fmt::format("{:<28} {:>14} {:>14} {:>10} {:>12} {:>10} {:>9} {:>7}\n", "calibration/pose",
+                  "mean |e| mm", "max |e| mm", "points", "coverage95", "NEES", "refused", "silent");
   const json& methods = r["methods"];
   for (const char* name : {"paper", "bundle", "bundle_inside", "bundle_joint"}) {
     if (!methods.contains(name)) continue;
     const json& m = methods[name];
-    out += fmt::format("{:<28} {:>14.4f} {:>14.4f} {:>10} {:>12} {:>10}\n",
+    // "refused": frames measured with a failure status (their point refused, e.g. its σ above
+    // the limit); "silent": points or distances off by more than 5σ or 1 mm (scoring.hpp).
+    out += fmt::format("{:<28} {:>14.4f} {:>14.4f} {:>10} {:>12} {:>10} {:>9} {:>7}\n",
                        std::string(name) + (std::string(name) == "paper" ? " (seed's)" : " (ours)"),
                        num(m, "mean_abs_err_mm"), num(m, "max_abs_err_mm"), m.value("points", 0),
                        m.contains("coverage95") ? fmt::format("{:.3f}", num(m, "coverage95")) : "-",
-                       m.contains("nees_mean") ? fmt::format("{:.2f}", num(m, "nees_mean")) : "-");
+                       m.contains("nees_mean") ? fmt::format("{:.2f}", num(m, "nees_mean")) : "-",
+                       m.value("failed_frames", 0), m.value("silent_failures", 0));
   }
   if (r.contains("ablation")) {
     out += "ablation (calibration/pose):\n";

@@ -60,6 +60,7 @@ class Study {
     result["rig"] = rig_.name;
     result["calib_step_deg"] = opt_.calib_step_deg;
     result["harmonic_bound_deg"] = opt_.harmonic_bound_deg;
+    result["max_point_sigma_mm"] = opt_.max_point_sigma_mm;
     result["repeatability_override_deg"] =
         opt_.repeatability_deg >= 0 ? json(opt_.repeatability_deg) : json(nullptr);
     json failures = json::array();
@@ -126,6 +127,7 @@ class Study {
         mo.csv_path = seq_dir + "/points-" + cal_name + "-" + v.name + ".csv";
         mo.detect.pose.method = v.method;
         mo.detect.pose.bias_correction = v.bias_correction;
+        mo.frame.max_sigma_m = opt_.max_point_sigma_mm * 1e-3;
         const std::vector<MeasuredRow> rows = measure_sequence(*cal_ptr, seq_dir, mo);
         json detail = score_sequence(opt_.experiment, seq, rows, &scores_[cal_name + "/" + v.name]);
         if ((cal_name == "paper" && std::string(v.name) == "corners") ||

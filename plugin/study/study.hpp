@@ -50,7 +50,7 @@ struct StudyOptions {
   /// harmonic_bound_rad): the prior of harmonics a bundle's data cannot see. The default is the
   /// random rigs' range (docs/simulation.md), and the reference rig's harmonics lie within it.
   double harmonic_bound_deg = 0.03;
-  /// RANDOM: the point σ limit of the measurement [mm] (FrameMeasureOptions::max_sigma_m): the
+  /// The point σ limit of the measurement [mm] (FrameMeasureOptions::max_sigma_m): the
   /// study calls an error above 1 mm a failure whatever its σ, so it refuses, as a user with a
   /// 1 mm tolerance would, points whose largest σ is above 1 mm / 5 (they are counted as
   /// refused points, not measured ones). 0: no limit.
