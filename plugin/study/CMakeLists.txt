@@ -3,4 +3,5 @@
 file(GLOB omni_study_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 omni_add_library(study
   SOURCES ${omni_study_sources}
-  PUBLIC_LINK omni::core nlohmann_json::nlohmann_json)
+  PUBLIC_LINK omni::core nlohmann_json::nlohmann_json
+  PRIVATE_LINK fmt::fmt)

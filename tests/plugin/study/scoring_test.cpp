@@ -6,7 +6,9 @@
 
 #include <Eigen/Cholesky>
 
+#include "core/common/error.hpp"
 #include "plugin/study/scoring.hpp"
+#include "plugin/study/study.hpp"
 
 using omni::study::ErrorStats;
 using omni::study::fit_length_line;
@@ -168,4 +170,20 @@ TEST_CASE("the NEES mean's spread when points come from several independent cali
                     << " (one calibration: " << one << ")");
   CHECK(avg == Approx(3.0).margin(0.1));
   CHECK(sd == Approx(predicted).epsilon(0.08));
+}
+
+TEST_CASE("the study's calibration repeats are checked against its measurement repeats",
+          "[study][options]") {
+  omni::study::StudyOptions o;
+  o.experiment = "RANDOM";
+  o.measure_repeats = 10;
+  o.calibration_repeats = 5;
+  CHECK_NOTHROW(o.check());
+  o.calibration_repeats = 10;
+  CHECK_NOTHROW(o.check());
+  o.calibration_repeats = 11;  // a calibration no repetition would measure with
+  CHECK_THROWS_AS(o.check(), omni::InvalidArgument);
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("calibration_repeats"));
+  o.calibration_repeats = 0;
+  CHECK_THROWS_AS(o.check(), omni::InvalidArgument);
 }
