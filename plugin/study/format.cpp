@@ -111,13 +111,19 @@ std::string format_demo_table(const json& r) {
   std::vector<const Column*> shown;
   std::string out;
   for (const Column& c : kColumns) {
-    if (s.contains(c.key) && s[c.key].contains("distances")) {
+    if (s.contains(c.key) && s[c.key].contains("distances") && !s[c.key]["distances"].empty()) {
       shown.push_back(&c);
       out += fmt::format("  {}: {}\n", c.label, c.what);
     } else {
       std::string why = "no result";
       if (s.contains("refused") && s["refused"].contains(c.key)) {
         why = "refused: " + s["refused"][c.key].get<std::string>();
+      } else if (s.contains(c.key) && s[c.key].value("failed_frames", 0) > 0) {
+        why = fmt::format(
+            "calibrated, but {} of its points refused ({})", s[c.key]["failed_frames"].get<int>(),
+            r.value("max_point_sigma_mm", 0.0) > 0
+                ? fmt::format("largest sigma above {} mm, or no pose", num(r, "max_point_sigma_mm"))
+                : std::string("no pose"));
       }
       out += fmt::format("  {}: {}: {}\n", c.label, c.what, why);
     }

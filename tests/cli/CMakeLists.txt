@@ -29,11 +29,13 @@ add_test(NAME cli_intrinsics
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/intrinsics_cli.sh $<TARGET_FILE:omnimeter>)
 set_tests_properties(cli_intrinsics PROPERTIES TIMEOUT 120 LABELS "cli")
 # make demo's job: the seed's rail test, every method either in the table or named with why it
-# was refused (a refused method once left "incomplete result" with exit code 0).
+# was refused (a refused method once left "incomplete result" with exit code 0), the table's
+# first row there and the joint bundle's mean last (a method whose points were all refused once
+# left a table without rows).
 add_test(NAME cli_demo COMMAND $<TARGET_FILE:omnimeter> demo)
 set_tests_properties(cli_demo PROPERTIES TIMEOUT 300 LABELS "cli"
   ENVIRONMENT "OMNI_SHARE_DIR=${PROJECT_SOURCE_DIR}/share"
-  PASS_REGULAR_EXPRESSION "mean \\|error\\|: seed's [0-9.]+ mm, ours"
+  PASS_REGULAR_EXPRESSION "\n  1 +[0-9.]+ +[0-9.]+ +[-+][0-9.]+[^\n]*\n(.|\n)*mean \\|error\\|: seed's [0-9.]+ mm, [^\n]*ours C [0-9.]+ mm \\(the seed"
   FAIL_REGULAR_EXPRESSION "incomplete result;no method gave a result;no seed gave a result")
 # Board files: the dot target as a board for calibrate intrinsics (within 3 sigma of the true
 # camera), calibrate axes --board (the same calibration as the sequence's board; a circle grid
