@@ -274,6 +274,17 @@ class RandomStudy {
           covariances.push_back(&c.accepted.at(m).covariance);
         const double shared = nees_mean_sigma_shared(groups, covariances);
         j[e]["nees_sampling_sigma_shared"] = std::isfinite(shared) ? json(shared) : json(nullptr);
+        if (groups.size() > 1) {
+          // Per calibration, so one calibration worse than its covariance shows by itself.
+          json per = json::array();
+          for (size_t c = 0; c < groups.size(); ++c) {
+            per.push_back({{"points", groups[c].nees.size()},
+                           {"nees_mean", groups[c].nees.mean()},
+                           {"nees_sampling_sigma_shared",
+                            nees_mean_sigma_shared(groups[c], *covariances[c])}});
+          }
+          j[e]["per_calibration"] = per;
+        }
         j[e]["nees_consistent_shared_99"] =
             std::isfinite(shared) && std::abs(one.nees.mean() - 3.0) <= 2.5758 * shared;
         consistent_shared_both =
