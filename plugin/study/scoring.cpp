@@ -210,6 +210,13 @@ double shared_cross_terms(const MethodScore& m, const Calibration::Covariance& s
   return (ts * ts).trace() - diagonal;
 }
 
+// The NEES mean's standard deviation over n points whose shared errors add `cross`.
+double shared_spread(size_t n, double cross) {
+  if (n == 0) return std::nan("");
+  const double nd = static_cast<double>(n);
+  return std::sqrt(std::max(0.0, 6.0 * nd + 2.0 * cross)) / nd;
+}
+
 }  // namespace
 
 double nees_mean_sigma_shared(const std::vector<MethodScore>& groups,
@@ -221,13 +228,11 @@ double nees_mean_sigma_shared(const std::vector<MethodScore>& groups,
     n += groups[g].calibration_jacobians.size();
     cross += shared_cross_terms(groups[g], *s[g]);
   }
-  if (n == 0) return std::nan("");
-  const double nd = static_cast<double>(n);
-  return std::sqrt(std::max(0.0, 6.0 * nd + 2.0 * cross)) / nd;
+  return shared_spread(n, cross);
 }
 
 double nees_mean_sigma_shared(const MethodScore& m, const Calibration::Covariance& s) {
-  return nees_mean_sigma_shared(std::vector<MethodScore>{m}, {&s});
+  return shared_spread(m.calibration_jacobians.size(), shared_cross_terms(m, s));
 }
 
 nlohmann::json method_json(const MethodScore& m, bool with_uncertainty, bool v7) {
