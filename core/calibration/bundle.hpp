@@ -35,7 +35,8 @@ struct BundleOptions {
   /// σ of a detected point [px]; <= 0: estimated per camera and data set from the data
   /// (variance components, docs/calibration.md "Noise learned from the data").
   double pixel_sigma_px = 0;
-  /// The encoders' repeatability σ [rad]: the prior σ of the per-view angle corrections.
+  /// The encoders' repeatability σ [rad]: the prior σ of the angle corrections (one per
+  /// outside-in step, one per inside-out frame).
   /// `estimate_repeatability`: estimated per axis from the data, these values only start the
   /// iteration (the result does not depend on them where the data determine it; where they do
   /// not, the value is kept and the estimate's note says so). Else they are used as given; 0
@@ -88,7 +89,8 @@ struct BundleOptions {
 
 /// What the bundle found besides the calibration (for the study and diagnostics).
 struct BundleReport {
-  /// Per step (outside) / view (inside); joint: the outside-in steps, then the inside-out views.
+  /// Per step (outside) / frame (inside); joint: the outside-in steps, then the inside-out
+  /// frames.
   std::vector<Eigen::Vector2d> view_corrections_rad;
   std::vector<Rigid3d> cam_from_ref;             ///< outside-in: per aux camera
   Rigid3d ref_from_board = Rigid3d::Identity();  ///< outside-in
@@ -117,11 +119,11 @@ Calibration calibrate_bundle_inside_out(const InsideOutData& data,
 /// (docs/calibration.md "Joint bundle"). Shared: both axis lines, both encoder models, and R (the
 /// main camera at zero readings, which both data sets see). Each data set keeps its own nuisance
 /// parameters (aux extrinsics, board mount and link target; static target poses), its own
-/// per-view angle corrections and its own pixel σ. The inside-out views fix the axes in R
-/// without the outside-in link's weak rotation; the outside-in sweeps see both encoders turn
+/// angle corrections (per step, per frame) and its own pixel σ. The inside-out views fix the axes
+/// in R without the outside-in link's weak rotation; the outside-in sweeps see both encoders turn
 /// through 360°, which the inside-out targets (±45° of pan) cannot. Started from the paper
 /// method on the outside-in data. The report's view corrections are the outside-in steps, then
-/// the inside-out views; per_camera_rms_px the aux cameras, then the main camera's inside-out
+/// the inside-out frames; per_camera_rms_px the aux cameras, then the main camera's inside-out
 /// views.
 Calibration calibrate_bundle_joint(const OutsideInData& outside, const InsideOutData& inside,
                                    const BundleOptions& options = {},

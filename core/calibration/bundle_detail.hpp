@@ -349,7 +349,7 @@ void report_poses(const OutsideInBlocks& nb, BundleReport* report);
 
 // --- inside-out layout --------------------------------------------------------------------
 
-/// The inside-out nuisance parameters: static target poses and one correction per view.
+/// The inside-out nuisance parameters: static target poses and one angle correction per frame.
 struct InsideOutBlocks {
   std::vector<std::array<double, 6>> ref_from_target;
   std::vector<std::array<double, 2>> corrections;
@@ -364,6 +364,14 @@ struct InsideOutStart {
 
 /// Validates inside-out data (InvalidArgument naming the view) and returns its readings.
 ReadingRange inside_out_range(const InsideOutData& data);
+/// The frames of inside-out data: the views of one image (TargetView::frame) saw the stage at
+/// one position, so they share one reading and one angle correction; a view without a frame
+/// name is a frame by itself. InvalidArgument if views of one frame differ in their readings.
+struct InsideOutFrames {
+  std::vector<size_t> of_view;     ///< per view, its frame's index
+  std::vector<std::string> names;  ///< per frame ("frame NAME" or "view N")
+};
+InsideOutFrames inside_out_frames(const InsideOutData& data);
 InsideOutStart inside_out_start(const InsideOutData& data);
 /// Adds the inside-out data's residuals to `bp` (the main camera is camera `camera` in the
 /// statistics); the target poses start from bp's current model and `start`'s first view of each.

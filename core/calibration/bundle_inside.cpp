@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "core/calibration/bundle_detail.hpp"
@@ -137,6 +138,34 @@ ReadingRange inside_out_range(const InsideOutData& data) {
   return r;
 }
 
+InsideOutFrames inside_out_frames(const InsideOutData& data) {
+  InsideOutFrames out;
+  out.of_view.resize(data.views.size());
+  std::map<std::string, size_t> first_view;  // frame name -> its first view
+  for (size_t i = 0; i < data.views.size(); ++i) {
+    const TargetView& v = data.views[i];
+    if (v.frame.empty()) {
+      out.of_view[i] = out.names.size();
+      out.names.push_back("view " + std::to_string(i + 1));
+      continue;
+    }
+    const auto [it, added] = first_view.emplace(v.frame, i);
+    if (added) {
+      out.of_view[i] = out.names.size();
+      out.names.push_back("frame " + v.frame);
+      continue;
+    }
+    const TargetView& f = data.views[it->second];
+    if (f.pan_reading_rad != v.pan_reading_rad || f.tilt_reading_rad != v.tilt_reading_rad) {
+      throw InvalidArgument("inside-out view " + std::to_string(i) + " (frame " + v.frame +
+                            "): its readings differ from those of the frame's view " +
+                            std::to_string(it->second));
+    }
+    out.of_view[i] = out.of_view[it->second];
+  }
+  return out;
+}
+
 InsideOutStart inside_out_start(const InsideOutData& data) {
   InsideOutStart s;
   s.cam_from_target.resize(data.views.size());
@@ -184,13 +213,9 @@ void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOu
     nb->ref_from_target[j] = pose_parameters(c[best]);
   }
   const int set = bp->add_data_set("inside-out", start.sigma0_px);
-  nb->corrections.assign(data.views.size(), {0.0, 0.0});
-  std::vector<std::string> names;
-  for (size_t i = 0; i < data.views.size(); ++i) {
-    const TargetView& v = data.views[i];
-    names.push_back(v.frame.empty() ? "view " + std::to_string(i + 1) : "frame " + v.frame);
-  }
-  bp->add_corrections(&nb->corrections, options, set, names);
+  const InsideOutFrames frames = inside_out_frames(data);
+  nb->corrections.assign(frames.names.size(), {0.0, 0.0});
+  bp->add_corrections(&nb->corrections, options, set, frames.names);
   bp->num_cameras = std::max(bp->num_cameras, camera + 1);
   for (size_t j = 0; j < n_targets; ++j) {
     bp->name_pose(nb->ref_from_target[j].data(), "static target " + std::to_string(j + 1), "R");
@@ -203,7 +228,8 @@ void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOu
     auto* cost = new SetCost<InsideViewTransform>(
         InsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, s, {6, 6, 1, 4, 1, 4, 2, 6});
     std::vector<double*> params = mb.ordered();
-    params.insert(params.end(), {nb->corrections[i].data(), nb->ref_from_target[v.target].data()});
+    params.insert(params.end(), {nb->corrections[frames.of_view[i]].data(),
+                                 nb->ref_from_target[v.target].data()});
     bp->add_pixel_block(s, cost, std::move(params));
   }
 }

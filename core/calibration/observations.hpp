@@ -47,7 +47,9 @@ struct TargetView {
   double tilt_reading_rad = 0;
   std::vector<int> point_ids;              ///< indices into the target's points
   std::vector<Eigen::Vector2d> points_px;  ///< pixels, one per point_ids entry
-  std::string frame;                       ///< the image it came from ("" if none), for messages
+  /// The image it came from ("" if none): views of one frame share one reading and its error
+  /// (one angle correction in the bundle), and messages name it.
+  std::string frame;
 };
 
 /// Inside-out data: the main camera sees static targets W_j while the stage moves.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "core/calibration/bundle.hpp"
 #include "core/calibration/calibration_file.hpp"
@@ -31,6 +32,7 @@ omni::InsideOutData inside_out(const omni::testkit::SyntheticRig& rig, std::mt19
     all.targets.push_back(d.targets.front());
     for (omni::TargetView v : d.views) {
       v.target = static_cast<int>(j);
+      v.frame = "target " + std::to_string(j + 1) + " " + v.frame;  // a frame of its own
       all.views.push_back(v);
     }
   }
@@ -86,6 +88,57 @@ TEST_CASE("variance components: pixel sigma and repeatability recovered within t
   CHECK(cal.tilt_repeatability_rad == n.tilt.sigma);
   INFO("sigma inflation " << cal.quality.sigma_inflation << ": " << cal.quality.weakest_direction);
   CHECK(cal.quality.status == omni::CalibrationQuality::Status::kPassed);
+}
+
+TEST_CASE("the views of one frame share its reading's error: one angle correction per frame") {
+  const omni::testkit::SyntheticRig rig = noisy_rig();
+  std::mt19937 rng(11);
+  // Pairs of targets 5° apart, so that most frames show two: both views carry the one draw of
+  // that frame's reading error, which counted twice would make the calibration overconfident.
+  const auto targets = omni::testkit::place_targets(
+      rig, {{-40, 2}, {-35, 2}, {0, -3}, {5, -3}, {35, 1}, {40, 1}}, 2.0);
+  std::vector<std::pair<double, double>> readings;
+  for (double centre : {-37.5, 2.5, 37.5})
+    for (double dt : {-4.0, 0.0, 4.0})
+      for (double dp : {-6.0, -3.0, 0.0, 3.0, 6.0}) readings.emplace_back(centre + dp, dt);
+  const omni::InsideOutData data = omni::testkit::simulate_inside_out(rig, targets, readings, rng);
+  std::set<std::string> frames;
+  for (const omni::TargetView& v : data.views) frames.insert(v.frame);
+  const double n_frames = static_cast<double>(frames.size());
+  INFO(data.views.size() << " views in " << n_frames << " frames");
+  REQUIRE(data.views.size() > 1.5 * n_frames);
+  omni::BundleOptions opt = fixed_harmonics();
+  opt.keep_failed = true;
+  const omni::Calibration cal = omni::calibrate_bundle_inside_out(data, opt);
+  const omni::NoiseEstimates& n = cal.noise;
+  INFO("pan repeatability " << n.pan.sigma / kDeg << " +- " << n.pan.sigma_of_sigma / kDeg
+                            << " deg (truth " << rig.repeatability_rad / kDeg << "), redundancy "
+                            << n.pan.redundancy << " / " << n.tilt.redundancy);
+  REQUIRE(n.pan.estimated);
+  // One draw per frame: the redundancy is the frames less what the encoder model absorbs (with
+  // a correction per view it would be near the number of views).
+  CHECK(n.pan.redundancy < n_frames);
+  CHECK(n.pan.redundancy > n_frames - 12);
+  CHECK(n.tilt.redundancy < n_frames);
+  CHECK(std::abs(n.pan.sigma - rig.repeatability_rad) < 3 * n.pan.sigma_of_sigma);
+  CHECK(std::abs(n.tilt.sigma - rig.repeatability_rad) < 3 * n.tilt.sigma_of_sigma);
+
+  // Views named as one frame must agree in their readings, or the data are refused naming it.
+  omni::InsideOutData bad = data;
+  size_t second = 0;
+  for (size_t i = 1; i < bad.views.size() && !second; ++i)
+    if (bad.views[i].frame == bad.views[i - 1].frame) second = i;
+  REQUIRE(second > 0);
+  bad.views[second].pan_reading_rad += 0.001 * kDeg;
+  try {
+    omni::calibrate_bundle_inside_out(bad, opt);
+    FAIL("views of one frame with different readings were accepted");
+  } catch (const omni::InvalidArgument& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(what.find("frame " + bad.views[second].frame) != std::string::npos);
+    CHECK(what.find("readings differ") != std::string::npos);
+  }
 }
 
 TEST_CASE("a given pixel sigma and repeatability are used as given, and say so") {
@@ -165,8 +218,10 @@ TEST_CASE("views of the wrong target (identical targets confused) are refused wi
   // Exactly the confused views are named, and only they.
   CHECK(f.inconsistent_views == 11);
   REQUIRE_FALSE(f.inconsistent_view_names.empty());
-  CHECK(f.inconsistent_view_names.front() == "view 1");
-  if (f.inconsistent_view_names.size() > 1) CHECK(f.inconsistent_view_names[1] == "view 11");
+  // (named by their frames: views 1 and 11 are the first target's readings 1 and 11)
+  CHECK(f.inconsistent_view_names.front() == "frame target 1 reading 1");
+  if (f.inconsistent_view_names.size() > 1)
+    CHECK(f.inconsistent_view_names[1] == "frame target 1 reading 11");
   // The per-view fit is the detection noise: the wrong views are still views of a target.
   CHECK(f.view_sigma_px == Approx(0.03).epsilon(0.1));
 }

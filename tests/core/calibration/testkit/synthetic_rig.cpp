@@ -181,7 +181,8 @@ InsideOutData simulate_inside_out(const SyntheticRig& rig, const std::vector<Rig
   d.camera = rig.main_camera;
   const auto pts = dot_grid_points();
   for (size_t j = 0; j < targets.size(); ++j) d.targets.push_back(pts);
-  for (const auto& [pan_deg, tilt_deg] : readings_deg) {
+  for (size_t r = 0; r < readings_deg.size(); ++r) {
+    const auto [pan_deg, tilt_deg] = readings_deg[r];
     const double pan_r = pan_deg * kDeg, tilt_r = tilt_deg * kDeg;
     const double pan = true_angle(rig.truth.encoder1, pan_r, rig.repeatability_rad, rng);
     const double tilt = true_angle(rig.truth.encoder2, tilt_r, rig.repeatability_rad, rng);
@@ -191,6 +192,7 @@ InsideOutData simulate_inside_out(const SyntheticRig& rig, const std::vector<Rig
       v.target = static_cast<int>(j);
       v.pan_reading_rad = pan_r;
       v.tilt_reading_rad = tilt_r;
+      v.frame = "reading " + std::to_string(r + 1);  // its views share the reading's error
       bool visible = true;
       for (size_t k = 0; k < pts.size(); ++k) {
         const Eigen::Vector3d p = cam_from_ref * targets[j] * pts[k];
