@@ -355,15 +355,6 @@ struct InsideOutBlocks {
   std::vector<std::array<double, 2>> corrections;
 };
 
-/// Per-view PnP of inside-out data: the target poses' start and the pixel σ to start from.
-struct InsideOutStart {
-  std::vector<Rigid3d> cam_from_target;                   ///< per view
-  std::vector<std::vector<Eigen::Vector3d>> view_points;  ///< per view, the points seen
-  double sigma0_px = 0;
-};
-
-/// Validates inside-out data (InvalidArgument naming the view) and returns its readings.
-ReadingRange inside_out_range(const InsideOutData& data);
 /// The frames of inside-out data: the views of one image (TargetView::frame) saw the stage at
 /// one position, so they share one reading and one angle correction; a view without a frame
 /// name is a frame by itself. InvalidArgument if views of one frame differ in their readings.
@@ -372,6 +363,18 @@ struct InsideOutFrames {
   std::vector<std::string> names;  ///< per frame ("frame NAME" or "view N")
 };
 InsideOutFrames inside_out_frames(const InsideOutData& data);
+
+/// Per-view PnP of inside-out data: the target poses' start and the pixel σ to start from, and
+/// the data's frames (validated before the PnP).
+struct InsideOutStart {
+  InsideOutFrames frames;
+  std::vector<Rigid3d> cam_from_target;                   ///< per view
+  std::vector<std::vector<Eigen::Vector3d>> view_points;  ///< per view, the points seen
+  double sigma0_px = 0;
+};
+
+/// Validates inside-out data (InvalidArgument naming the view) and returns its readings.
+ReadingRange inside_out_range(const InsideOutData& data);
 InsideOutStart inside_out_start(const InsideOutData& data);
 /// Adds the inside-out data's residuals to `bp` (the main camera is camera `camera` in the
 /// statistics); the target poses start from bp's current model and `start`'s first view of each.

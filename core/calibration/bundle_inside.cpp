@@ -168,6 +168,7 @@ InsideOutFrames inside_out_frames(const InsideOutData& data) {
 
 InsideOutStart inside_out_start(const InsideOutData& data) {
   InsideOutStart s;
+  s.frames = inside_out_frames(data);
   s.cam_from_target.resize(data.views.size());
   s.view_points.resize(data.views.size());
   double pnp_sq = 0, pnp_dof = 0;
@@ -213,9 +214,8 @@ void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOu
     nb->ref_from_target[j] = pose_parameters(c[best]);
   }
   const int set = bp->add_data_set("inside-out", start.sigma0_px);
-  const InsideOutFrames frames = inside_out_frames(data);
-  nb->corrections.assign(frames.names.size(), {0.0, 0.0});
-  bp->add_corrections(&nb->corrections, options, set, frames.names);
+  nb->corrections.assign(start.frames.names.size(), {0.0, 0.0});
+  bp->add_corrections(&nb->corrections, options, set, start.frames.names);
   bp->num_cameras = std::max(bp->num_cameras, camera + 1);
   for (size_t j = 0; j < n_targets; ++j) {
     bp->name_pose(nb->ref_from_target[j].data(), "static target " + std::to_string(j + 1), "R");
@@ -228,7 +228,7 @@ void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOu
     auto* cost = new SetCost<InsideViewTransform>(
         InsideViewTransform{v.pan_reading_rad, v.tilt_reading_rad}, s, {6, 6, 1, 4, 1, 4, 2, 6});
     std::vector<double*> params = mb.ordered();
-    params.insert(params.end(), {nb->corrections[frames.of_view[i]].data(),
+    params.insert(params.end(), {nb->corrections[start.frames.of_view[i]].data(),
                                  nb->ref_from_target[v.target].data()});
     bp->add_pixel_block(s, cost, std::move(params));
   }
