@@ -259,8 +259,16 @@ double edge_sigma(const vpImage<unsigned char>& image, const Eigen::Vector2d& c,
   return sigma < 1.3 * D && std::abs(off) < D ? sigma : nan;
 }
 
+// A neighbour's window, left out of the background ring: the pixels with q ≤ s² about its centre.
+struct Excluded {
+  Ellipse e;
+  Eigen::Vector2d c;
+  double s2;
+};
+
 RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
-                       const Eigen::Matrix2d& cov_px2, const RefineOptions& opt) {
+                       const Eigen::Matrix2d& cov_px2, const RefineOptions& opt,
+                       const std::vector<DotSeed>& neighbours) {
   RefinedDot out;
   Eigen::Vector2d c = centre_px;
   if (!(cov_px2.determinant() > 1e-6) || !c.allFinite()) return out;
@@ -282,6 +290,25 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
            p.y() + win_v <= H - 1;
   };
   if (!inside_image(c)) return out;
+
+  // The neighbours whose window may reach the ring (their centres nearer than the two reaches).
+  thread_local std::vector<Excluded> excluded;
+  excluded.clear();
+  for (const DotSeed& n : neighbours) {
+    if (!(n.cov_px2.determinant() > 1e-6) || !n.centre_px.allFinite()) continue;
+    const Eigen::Vector2d d = n.centre_px - c;
+    if (e.q(d.x(), d.y()) < 1.0) continue;  // inside this dot: the dot itself
+    const Ellipse en(n.cov_px2);
+    if (!(en.rho_min > 0.3)) continue;
+    const double s_n = opt.inner_scale + opt.margin_px / en.rho_min;
+    if (d.norm() > s_ring1 * e.rho_max + s_n * en.rho_max + 1) continue;
+    excluded.push_back({en, n.centre_px, s_n * s_n});
+  }
+  auto in_neighbour = [&](double u, double v) {
+    for (const Excluded& x : excluded)
+      if (x.e.q(u - x.c.x(), v - x.c.y()) <= x.s2) return true;
+    return false;
+  };
 
   // Pass 1 (once): background plane over the ring, dark level over the core, about c. The plane
   // is refitted without ring pixels far darker than it (a neighbouring dot's blurred edge, a
@@ -309,7 +336,7 @@ RefinedDot refine_once(const vpImage<unsigned char>& image, const Eigen::Vector2
         if (q <= core2) {
           dark_sum += row[u];
           dark_n += 1;
-        } else if (q >= ring02) {
+        } else if (q >= ring02 && (excluded.empty() || !in_neighbour(u, v))) {
           ring.push_back(
               {static_cast<float>(dx), static_cast<float>(dy), static_cast<float>(row[u])});
         }
@@ -451,18 +478,19 @@ void RefineOptions::check() const {
 }
 
 RefinedDot refine_dot(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
-                      const Eigen::Matrix2d& cov_px2, const RefineOptions& opt) {
+                      const Eigen::Matrix2d& cov_px2, const RefineOptions& opt,
+                      const std::vector<DotSeed>& neighbours) {
   opt.check();
   // The background ring is placed about the seed; if the centre moved by more than a quarter of
   // the dot's minor radius the ring overlapped the dot: start again from the new centre.
-  RefinedDot out = refine_once(image, centre_px, cov_px2, opt);
+  RefinedDot out = refine_once(image, centre_px, cov_px2, opt, neighbours);
   Eigen::Vector2d seed = centre_px;
   for (int restart = 0; restart < 3 && out.ok; ++restart) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov_px2);
     const double rho_min = 2.0 * std::sqrt(std::max(0.0, es.eigenvalues()(0)));
     if ((out.centre_px - seed).norm() <= 0.25 * rho_min) break;
     seed = out.centre_px;
-    out = refine_once(image, seed, cov_px2, opt);
+    out = refine_once(image, seed, cov_px2, opt, neighbours);
   }
   return out;
 }

@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <vector>
 
 namespace omni::vision {
 
@@ -77,10 +78,22 @@ struct RefinedDot {
   double dark = 0;  ///< the core's mean [grey]
 };
 
+/// A dot's seed: its centre and second moments [px, px²].
+struct DotSeed {
+  Eigen::Vector2d centre_px{0, 0};
+  Eigen::Matrix2d cov_px2 = Eigen::Matrix2d::Identity();
+};
+
 /// Refines a dot seeded at `centre_px` with shape `cov_px2` (second moments of the dot, px²).
-/// InvalidArgument for invalid options.
+/// `neighbours`: the other dots of the image, whose windows (inner_scale × their ellipse +
+/// margin_px: the dot and its blurred edge) are left out of this dot's background ring, so that
+/// a neighbour's edge neither tilts the plane (which pulls a grid's outer dots outwards) nor
+/// shares its pixel noise with this centre (docs/vision.md "Detection" step 3). A seed whose
+/// centre lies inside this dot's own ellipse is taken for the dot itself and ignored, so the
+/// whole image's list may be given. InvalidArgument for invalid options.
 RefinedDot refine_dot(const vpImage<unsigned char>& image, const Eigen::Vector2d& centre_px,
-                      const Eigen::Matrix2d& cov_px2, const RefineOptions& options = {});
+                      const Eigen::Matrix2d& cov_px2, const RefineOptions& options = {},
+                      const std::vector<DotSeed>& neighbours = {});
 
 /// The centre of a dot refined by refine_dot (on the same image) from its edge band of half-width
 /// `band_px` about the dot's ellipse, its moments less the edge's σ² (`edge_sigma_px`, so that the

@@ -63,13 +63,19 @@ CircleGridCentres detect_circle_grid(const vpImage<unsigned char>& image, const 
   BlobOptions bo;
   bo.downsample = 1;
   const std::vector<Blob> blobs = detect_blobs(image, bo);
+  auto where_of = [&](size_t k) {
+    return "circle " + std::to_string(k / grid.cols) + "," + std::to_string(k % grid.cols) +
+           " near (" + std::to_string(found[k].x) + ", " + std::to_string(found[k].y) + ") px";
+  };
   CircleGridCentres out;
   RefineOptions refine;
   refine.measure_edge = true;
   if (options.edge_band_px > 0) refine.edge_band_px = options.edge_band_px;
   refine.check();
-  std::vector<RefinedDot> dots;
-  dots.reserve(found.size());
+  // Each circle's seed first, so that every refinement can leave its neighbours' windows out
+  // of its background ring.
+  std::vector<DotSeed> seeds;
+  seeds.reserve(found.size());
   for (size_t k = 0; k < found.size(); ++k) {
     const Eigen::Vector2d c(found[k].x, found[k].y);
     double spacing = std::numeric_limits<double>::infinity();
@@ -85,12 +91,14 @@ CircleGridCentres detect_circle_grid(const vpImage<unsigned char>& image, const 
         best = &b;
       }
     }
-    const std::string where = "circle " + std::to_string(k / grid.cols) + "," +
-                              std::to_string(k % grid.cols) + " near (" + std::to_string(c.x()) +
-                              ", " + std::to_string(c.y()) + ") px";
-    if (!best) throw NotVisibleError(what + " grid: " + where + ": no dark blob there");
-    const RefinedDot rd = refine_dot(image, best->centre_px, best->cov_px2, refine);
-    if (!rd.ok) throw NotVisibleError(what + " grid: " + where + ": centre not refined");
+    if (!best) throw NotVisibleError(what + " grid: " + where_of(k) + ": no dark blob there");
+    seeds.push_back({best->centre_px, best->cov_px2});
+  }
+  std::vector<RefinedDot> dots;
+  dots.reserve(found.size());
+  for (size_t k = 0; k < found.size(); ++k) {
+    const RefinedDot rd = refine_dot(image, seeds[k].centre_px, seeds[k].cov_px2, refine, seeds);
+    if (!rd.ok) throw NotVisibleError(what + " grid: " + where_of(k) + ": centre not refined");
     dots.push_back(rd);
   }
   // The image's blur, pooled over its dots (the median: a dot whose profile a neighbour's edge

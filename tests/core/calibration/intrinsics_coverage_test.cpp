@@ -6,10 +6,12 @@
 // (pooled over the 5 parameters and the draws: 0.92–0.98) and the NEES eᵀC⁻¹e average 5 within
 // its sampling band. Seeded, one thread: the same figures every run.
 //
-// The board is 6×8 circles of 12 mm at 25 mm pitch: far enough apart that no circle's background
-// ring reaches a neighbour's window. On the 20 mm pitch of bench_intrinsics' grid it does, the
-// neighbours' centres share pixel noise and the covariance is too small (the hidden case
-// "[.diagnostic]" below measures it; the figures are in the docs).
+// Two boards: 6×8 circles of 12 mm at 25 mm pitch, far enough apart that no circle's background
+// ring reaches a neighbour's window, at 0.5–0.9 px of blur; and bench_intrinsics' 7×9 grid at
+// 20 mm pitch, where it does, at 1.0–1.5 px. There a neighbour's blurred edge tilted the ring's
+// plane (the grid's outer circles pulled outwards, the focal lengths with them) until the
+// neighbours' windows were left out of the ring: coverage 0.657, NEES 16.7 before (the hidden case
+// "[.diagnostic]" below splits the error by source; the figures are in the docs).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -65,17 +67,23 @@ struct Draw {
 
 class Renderer {
  public:
-  Renderer(const omni::DotTarget& target, uint64_t seed)
-      : target_(target), grid_(omni::testkit::circle_grid_of(target)), rng_(seed) {}
+  Renderer(const omni::DotTarget& target, uint64_t seed, double blur_min_px = 0.5,
+           double blur_max_px = 0.9)
+      : target_(target),
+        grid_(omni::testkit::circle_grid_of(target)),
+        rng_(seed),
+        blur_min_px_(blur_min_px),
+        blur_max_px_(blur_max_px) {}
 
-  // A camera, a noise level (1–4 grey), a blur (0.5–0.9 px) and kViews views tilted by 15–50°;
+  // A camera, a noise level (1–4 grey), a blur (0.5–0.9 px unless given) and kViews views tilted
+  // by 15–50°;
   // a view the detector misses (in either rendering) is left out.
   Draw next(bool noise_free) {
     std::uniform_real_distribution<double> unit(0, 1);
     Draw d;
     d.truth = omni::testkit::random_vga_camera(rng_);
     d.formation.noise_sigma_grey = 1 + 3 * unit(rng_);
-    d.formation.blur_sigma_px = 0.5 + 0.4 * unit(rng_);
+    d.formation.blur_sigma_px = blur_min_px_ + (blur_max_px_ - blur_min_px_) * unit(rng_);
     omni::sim::ImageFormation clean = d.formation;
     clean.noise_sigma_grey = 0;
     for (int v = 0; v < kViews; ++v) {
@@ -131,14 +139,13 @@ class Renderer {
   omni::DotTarget target_;
   omni::vision::CircleGrid grid_;
   std::mt19937_64 rng_;
+  double blur_min_px_, blur_max_px_;
 };
 
-}  // namespace
-
-TEST_CASE("intrinsics covariance covers the truth on rendered circle grids", "[slow]") {
+// 120 draws from `renderer`, calibrated; prints the tally as `what`.
+void check_coverage(Renderer& renderer, const char* what) {
   // 120 draws: 600 pooled samples, binomial σ of the coverage √(0.95·0.05/600) ≈ 0.009.
   constexpr int kDraws = 120;
-  Renderer renderer(omni::testkit::plain_circle_grid(6, 8, 0.025, 0.012), 20261224);
   Tally tally;
   double sq_res = 0, sq_true = 0;
   long n_res = 0;
@@ -156,7 +163,7 @@ TEST_CASE("intrinsics covariance covers the truth on rendered circle grids", "[s
     sq_res += r.rms_px * r.rms_px * static_cast<double>(r.corrected_pixels.size());
   }
   REQUIRE(tally.draws >= kDraws * 9 / 10);
-  tally.print("25 mm pitch, pipeline");
+  tally.print(what);
   std::printf("residual rms %.4f px per point, corrected centres' true error %.4f px per point\n",
               std::sqrt(sq_res / static_cast<double>(tally.draws * kViews)),
               std::sqrt(sq_true / static_cast<double>(n_res)));
@@ -166,6 +173,21 @@ TEST_CASE("intrinsics covariance covers the truth on rendered circle grids", "[s
   const double band = 3 * std::sqrt(10.0 / tally.draws);
   CHECK(tally.nees() > 5 - band);
   CHECK(tally.nees() < 5 + band);
+}
+
+}  // namespace
+
+TEST_CASE("intrinsics covariance covers the truth on rendered circle grids", "[slow]") {
+  Renderer renderer(omni::testkit::plain_circle_grid(6, 8, 0.025, 0.012), 20261224);
+  check_coverage(renderer, "25 mm pitch, 0.5-0.9 px blur");
+}
+
+// Measured: coverage 0.925, NEES 5.55 (before the neighbours' windows were left out of the
+// ring: 0.657, 16.7; the 25 mm case above is the same to the digit either way).
+TEST_CASE("intrinsics covariance covers the truth on close circles at 1.0-1.5 px of blur",
+          "[slow]") {
+  Renderer renderer(omni::testkit::plain_circle_grid(7, 9, 0.02, 0.012), 20261224, 1.0, 1.5);
+  check_coverage(renderer, "20 mm pitch, 1.0-1.5 px blur");
 }
 
 // Where the coverage goes on bench_intrinsics' 7×9 grid at 20 mm pitch: each draw is rendered
