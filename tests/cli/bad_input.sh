@@ -25,7 +25,7 @@ expect() {
   set -e
   [ "$code" -eq "$want" ] || fail "exit $code (want $want): $*: $out"
   for w in "${words[@]}"; do
-    echo "$out" | grep -qF -- "$w" || fail "message lacks \"$w\": $*: $out"
+    grep -qF -- "$w" <<< "$out" || fail "message lacks \"$w\": $*: $out"
   done
 }
 

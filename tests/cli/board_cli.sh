@@ -20,9 +20,9 @@ dots="$src/share/boards/paper-7x7-target.json"
 out=$("$omni" calibrate intrinsics --sequence "$work/ci" --camera main --board "$dots" \
   --out "$work/cam.xml" 2>/dev/null) || fail "dot target calibration failed: $out"
 echo "$out"
-echo "$out" | grep -qF "board paper-7x7-target (dot target paper-7x7" || fail "board not named: $out"
-echo "$out" | grep -qF "24 of 24 images used" || fail "frames not all used: $out"
-echo "$out" | grep -qF "perspective bias corrected" || fail "no bias correction: $out"
+grep -qF "board paper-7x7-target (dot target paper-7x7" <<< "$out" || fail "board not named: $out"
+grep -qF "24 of 24 images used" <<< "$out" || fail "frames not all used: $out"
+grep -qF "perspective bias corrected" <<< "$out" || fail "no bias correction: $out"
 mkdir "$work/img"
 cp "$work/ci"/*_main.pgm "$work/img/"
 "$omni" calibrate intrinsics --images "$work/img" --board "$dots" --out "$work/cam-i.xml" \
@@ -55,7 +55,7 @@ PY
   || fail "calibration with the sequence's board failed"
 out=$("$omni" calibrate axes --sequence "$work/co" --method bundle --board "$work/checker.json" \
   --out "$work/cal-board.json" 2>/dev/null) || fail "calibration with --board failed: $out"
-echo "$out" | grep -qF "calibrate: board from --board $work/checker.json (checkerboard 9x6 inner corners" \
+grep -qF "calibrate: board from --board $work/checker.json (checkerboard 9x6 inner corners" <<< "$out" \
   || fail "--board not printed: $out"
 python3 - "$work/cal-seq.json" "$work/cal-board.json" <<'PY' || fail "--board gave another calibration"
 import json, sys
@@ -71,7 +71,7 @@ err=$("$omni" calibrate axes --sequence "$work/co" --method bundle \
 code=$?
 set -e
 [ "$code" -eq 2 ] || fail "circle-grid board: exit $code (want 2): $err"
-echo "$err" | grep -qF "$src/share/boards/visp-grid36.json" || fail "the file is not named: $err"
-echo "$err" | grep -qF '"circles_symmetric"' || fail "the type is not named: $err"
+grep -qF "$src/share/boards/visp-grid36.json" <<< "$err" || fail "the file is not named: $err"
+grep -qF '"circles_symmetric"' <<< "$err" || fail "the type is not named: $err"
 [ ! -e "$work/cal-grid.json" ] || fail "a calibration was written with a circle-grid board"
 echo "board_cli: ok"

@@ -20,7 +20,7 @@ refused() {
   else
     [ $code -eq "$want" ] || fail "$what: exit code $code"
   fi
-  echo "$out" | grep -q -- "$word" || fail "$what: message does not name $word: $out"
+  grep -q -- "$word" <<< "$out" || fail "$what: message does not name $word: $out"
 }
 
 # 1. Render a coarse outside-in calibration run and the rail test.
@@ -47,7 +47,7 @@ grep -q '"omnimeter.points"' "$work/p.json" || fail "points JSON lacks its forma
 #     the file and why, and writes no points.
 refused "paper calibration" 5 "cal-paper.json" -- \
   "$omni" measure --calibration "$work/cal-paper.json" --sequence "$work/t2" --out "$work/pp.csv"
-echo "$out" | grep -q "no calibration uncertainty" || fail "paper calibration: message: $out"
+grep -q "no calibration uncertainty" <<< "$out" || fail "paper calibration: message: $out"
 [ ! -e "$work/pp.csv" ] || fail "paper calibration: points were written"
 
 # 3c. A point sigma limit below every point's sigma: every row refused as uncertain, exit 4.

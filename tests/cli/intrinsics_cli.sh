@@ -18,11 +18,12 @@ echo "notes of the session" > "$work/img/notes.txt"
 out=$("$omni" calibrate intrinsics --images "$work/img" --board "$board" --out "$work/cam.xml" 2>&1) \
   || fail "calibration failed: $out"
 echo "$out"
-echo "$out" | grep -qF "4 of 5 images used" || fail "no frame count: $out"
-echo "$out" | grep -qF "per point" || fail "RMS convention not said: $out"
-echo "$out" | grep -qF "grid36-01.pgm: used, rms" || fail "no frame line: $out"
-echo "$out" | grep -F "grid36-01.pgm: used" | grep -qF "edge sigma" || fail "blur not said: $out"
-echo "$out" | grep -qF "notes.txt: skipped: not an image" || fail "non-image not reported: $out"
+grep -qF "4 of 5 images used" <<< "$out" || fail "no frame count: $out"
+grep -qF "per point" <<< "$out" || fail "RMS convention not said: $out"
+grep -qF "grid36-01.pgm: used, rms" <<< "$out" || fail "no frame line: $out"
+line=$(grep -F "grid36-01.pgm: used" <<< "$out") || fail "no frame line: $out"
+grep -qF "edge sigma" <<< "$line" || fail "blur not said: $out"
+grep -qF "notes.txt: skipped: not an image" <<< "$out" || fail "non-image not reported: $out"
 grep -qF "perspectiveProjWithDistortion" "$work/cam.xml" || fail "no camera XML"
 python3 - "$work/cam.json" <<'PY' || fail "report"
 import json, sys
@@ -75,7 +76,7 @@ err=$("$omni" calibrate intrinsics --images "$work/img" --board "$board" --out "
 code=$?
 set -e
 [ "$code" -eq 2 ] || fail "bad --plot path: exit $code (want 2): $err"
-echo "$err" | grep -qF "$work/nope/r.svg" || fail "the bad path is not named: $err"
+grep -qF "$work/nope/r.svg" <<< "$err" || fail "the bad path is not named: $err"
 [ ! -e "$work/nope" ] && [ ! -e "$work/c4.xml" ] || fail "something was written for a bad --plot"
 
 # Too few usable frames: exit 5, every skipped frame named with its reason.
@@ -86,9 +87,9 @@ out=$("$omni" calibrate intrinsics --images "$work/img" --board "$board" --out "
 code=$?
 set -e
 [ "$code" -eq 5 ] || fail "exit $code (want 5): $out"
-echo "$out" | grep -qF "2 of 4 images usable, at least 3" || fail "no count: $out"
-echo "$out" | grep -qF "grid36-03.pgm: corrupt:" || fail "corrupt frame not listed: $out"
-echo "$out" | grep -qF "notes.txt: not an image" || fail "non-image not listed: $out"
+grep -qF "2 of 4 images usable, at least 3" <<< "$out" || fail "no count: $out"
+grep -qF "grid36-03.pgm: corrupt:" <<< "$out" || fail "corrupt frame not listed: $out"
+grep -qF "notes.txt: not an image" <<< "$out" || fail "non-image not listed: $out"
 [ ! -e "$work/c2.xml" ] || fail "an XML was written for a refused calibration"
 
 # Bad input: exit 2.

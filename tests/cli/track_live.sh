@@ -78,5 +78,5 @@ rc=$?
 set -e
 [ $rc -ne 0 ] || fail "a missing camera exited 0"
 [ $rc -lt 128 ] || fail "a missing camera crashed ($rc)"
-echo "$out" | grep -q "omnimeter-no-camera" || fail "error does not name the camera: $out"
+grep -q "omnimeter-no-camera" <<< "$out" || fail "error does not name the camera: $out"
 echo "track_live: all checks passed"
