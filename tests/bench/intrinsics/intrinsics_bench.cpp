@@ -49,6 +49,13 @@
 // --blur-px X: the VGA circle grids rendered with X px of blur instead of the renderer's default
 // (key render_blur_px, only then); --views N: N views per VGA circle-grid draw instead of 10
 // (views_per_draw). The checkerboards and the 5 MP sets keep their defaults.
+// The Cramér–Rao bound (crb_*): for each draw the covariance of the best unbiased calibration from
+// these images' circle centres (crb_intrinsics: each centre's Fisher information from the view
+// rendered without noise, propagated through the projection at the truth), reported as the
+// expected errors in the same RMS form: crb_focal_err_px, crb_pp_err_px, crb_kud_err, per level
+// too, and ratio_crb_{focal,pp}_err_vs_opencv: the least ratio to OpenCV's any centre estimator
+// could reach on these images. ours_stated_{focal,pp}_err_px: the same form of ours' own
+// covariance (what it says its errors are).
 // It measures; it never asserts.
 #include <visp3/vision/vpCalibration.h>
 
@@ -192,6 +199,8 @@ struct Coverage {
 struct Level {
   Coverage ours_coverage;
   Accum ours, opencv, visp, ours_raw, exact;
+  Accum crb;         // the Cramér–Rao bound's expected errors (crb_intrinsics), not an estimate
+  Accum ours_sigma;  // the expected errors ours states (its covariance), in the same form
   CentreErr ours_raw_centres, ours_centres, opencv_centres;
   int views_used = 0, views_failed = 0, draws = 0;
   double ours_calib_s = 0, opencv_calib_s = 0, visp_calib_s = 0, ours_detect_s = 0,
@@ -217,6 +226,82 @@ void label(const std::vector<Eigen::Vector2d>& found, const std::vector<vpImageP
   }
 }
 
+// The Fisher information (2×2, 1/px²) of each circle's image position in one view, as an unbiased
+// estimator at the Cramér–Rao bound would see it: Σ ∇I ∇Iᵀ / σ² over the circle's pixels of the
+// view rendered without noise (∇I by central differences; σ² the rendering's noise plus the 8-bit
+// rounding, 1/12 grey²). A pixel belongs to the circle whose true centre image is nearest, within
+// its rim's reach plus 4 px (so that neither a neighbour's edge nor the board's enters). Only the
+// position is estimated (the circle's size, contrast and the background taken as known): the
+// bound is the lowest any centre estimator can reach, optimistic if anything.
+std::vector<Eigen::Matrix2d> centre_information(const vpImage<unsigned char>& clean,
+                                                const camera::Intrinsicsd& cam,
+                                                const Rigid3d& cam_from_target,
+                                                const DotTarget& target,
+                                                const std::vector<Eigen::Vector2d>& true_px,
+                                                double noise_grey) {
+  const double var = noise_grey * noise_grey + 1.0 / 12.0;
+  std::vector<double> reach(true_px.size(), 0);
+  for (size_t k = 0; k < true_px.size(); ++k) {
+    const Eigen::Vector3d c =
+        target.dot_in_target(static_cast<int>(k) / target.cols, static_cast<int>(k) % target.cols);
+    for (int a = 0; a < 16; ++a) {
+      const double t = 2 * M_PI * a / 16;
+      const Eigen::Vector3d rim =
+          c + 0.5 * target.dot_diameter_m * Eigen::Vector3d(std::cos(t), std::sin(t), 0);
+      reach[k] = std::max(
+          reach[k], (cam.project(Eigen::Vector3d(cam_from_target * rim)) - true_px[k]).norm());
+    }
+    reach[k] += 4;
+  }
+  std::vector<Eigen::Matrix2d> info(true_px.size(), Eigen::Matrix2d::Zero());
+  const int W = static_cast<int>(clean.getWidth()), H = static_cast<int>(clean.getHeight());
+  for (int v = 1; v + 1 < H; ++v)
+    for (int u = 1; u + 1 < W; ++u) {
+      const Eigen::Vector2d g(0.5 * (clean[v][u + 1] - clean[v][u - 1]),
+                              0.5 * (clean[v + 1][u] - clean[v - 1][u]));
+      if (g.squaredNorm() == 0) continue;
+      size_t best = 0;
+      double best_d = 1e30;
+      for (size_t k = 0; k < true_px.size(); ++k) {
+        const double d = (true_px[k] - Eigen::Vector2d(u, v)).norm();
+        if (d < best_d) {
+          best_d = d;
+          best = k;
+        }
+      }
+      if (best_d <= reach[best]) info[best] += g * g.transpose() / var;
+    }
+  return info;
+}
+
+// The Cramér–Rao bound of (px, py, u0, v0, kud): the 5×5 block of the inverse of Σ Jᵀ F J over
+// every centre of every view, J the projection's Jacobian at the truth (intrinsics and each
+// view's pose, a rotation and a translation about the camera frame) and F the centre's Fisher
+// information (centre_information). The covariance of the best unbiased calibration from these
+// images' centres.
+Eigen::Matrix<double, 5, 5> crb_intrinsics(const camera::Intrinsicsd& cam,
+                                           const std::vector<Rigid3d>& poses,
+                                           const std::vector<std::vector<Eigen::Vector3d>>& points,
+                                           const std::vector<std::vector<Eigen::Matrix2d>>& info) {
+  const int n = 5 + 6 * static_cast<int>(poses.size());
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);
+  for (size_t v = 0; v < poses.size(); ++v) {
+    for (size_t k = 0; k < points[v].size(); ++k) {
+      const Eigen::Vector3d pc = poses[v] * points[v][k];
+      Eigen::Matrix<double, 2, 3> d_p;
+      cam.project(pc, &d_p);
+      Eigen::Matrix3d skew;
+      skew << 0, -pc.z(), pc.y(), pc.z(), 0, -pc.x(), -pc.y(), pc.x(), 0;
+      Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2, n);
+      j.leftCols<5>() = cam.project_jacobian_parameters(pc);
+      j.block<2, 3>(0, 5 + 6 * static_cast<int>(v)) = -d_p * skew;
+      j.block<2, 3>(0, 8 + 6 * static_cast<int>(v)) = d_p;
+      normal += j.transpose() * info[v][k] * j;
+    }
+  }
+  return normal.inverse().topLeftCorner<5, 5>();
+}
+
 void put(nlohmann::json& j, const std::string& suffix, const Level& l) {
   j["ours_focal_err_px" + suffix] = l.ours.focal();
   j["opencv_focal_err_px" + suffix] = l.opencv.focal();
@@ -229,6 +314,13 @@ void put(nlohmann::json& j, const std::string& suffix, const Level& l) {
   j["visp_kud_err" + suffix] = l.visp.kud();
   j["ratio_focal_err_vs_opencv" + suffix] = l.ours.focal() / l.opencv.focal();
   j["ratio_pp_err_vs_opencv" + suffix] = l.ours.pp() / l.opencv.pp();
+  j["crb_focal_err_px" + suffix] = l.crb.focal();
+  j["crb_pp_err_px" + suffix] = l.crb.pp();
+  j["crb_kud_err" + suffix] = l.crb.kud();
+  j["ratio_crb_focal_err_vs_opencv" + suffix] = l.crb.focal() / l.opencv.focal();
+  j["ratio_crb_pp_err_vs_opencv" + suffix] = l.crb.pp() / l.opencv.pp();
+  j["ours_stated_focal_err_px" + suffix] = l.ours_sigma.focal();
+  j["ours_stated_pp_err_px" + suffix] = l.ours_sigma.pp();
   j["ours_raw_focal_err_px" + suffix] = l.ours_raw.focal();
   j["ours_raw_pp_err_px" + suffix] = l.ours_raw.pp();
   j["exact_centres_focal_err_px" + suffix] = l.exact.focal();
@@ -550,6 +642,9 @@ int main(int argc, char** argv) {
       std::vector<std::vector<cv::Point2f>> img;
       double ours_detect = 0, cv_detect = 0;
       std::vector<std::vector<Eigen::Vector2d>> ours_true_px;  // per view, per centre
+      std::vector<Rigid3d> crb_poses;  // the views used, for the Cramér–Rao bound
+      std::vector<std::vector<Eigen::Vector3d>> crb_points;
+      std::vector<std::vector<Eigen::Matrix2d>> crb_info;
       for (int v = 0; v < views; ++v) {
         const double tilt = deg * M_PI / 180 * (0.5 + 0.5 * unit(rng));
         const Rigid3d cam_from_target = testkit::draw_board_pose(
@@ -584,6 +679,24 @@ int main(int argc, char** argv) {
         label(ours_c.centres_px, tc, target, iv.points, iv.pixels, ours_true);
         ours_true_px.push_back(ours_true);
         ours_views.push_back(iv);
+        {
+          // The same view without noise (the noise's seed changes only the noise).
+          sim::ImageFormation clean = formation;
+          clean.noise_sigma_grey = 0;
+          std::vector<Eigen::Vector2d> tc_px;
+          for (const vpImagePoint& p : tc) tc_px.emplace_back(p.get_u(), p.get_v());
+          const std::vector<Eigen::Matrix2d> by_dot =
+              centre_information(sim::render(truth, kWidth, kHeight, scene, clean, 0), truth,
+                                 cam_from_target, target, tc_px, formation.noise_sigma_grey);
+          std::vector<Eigen::Matrix2d> in_view_order;
+          for (const Eigen::Vector3d& p : iv.points)
+            in_view_order.push_back(
+                by_dot[static_cast<size_t>(std::lround(p.y() / target.pitch_m)) * target.cols +
+                       static_cast<size_t>(std::lround(p.x() / target.pitch_m))]);
+          crb_poses.push_back(cam_from_target);
+          crb_points.push_back(iv.points);
+          crb_info.push_back(in_view_order);
+        }
         std::vector<Eigen::Vector2d> cv_px;
         for (const cv::Point2f& p : cv_c) cv_px.emplace_back(p.x, p.y);
         IntrinsicsView cvv;
@@ -616,6 +729,9 @@ int main(int argc, char** argv) {
         const IntrinsicsResult r = calibrate_intrinsics(ours_views, kWidth, kHeight);
         ours = {r.camera.px, r.camera.py, r.camera.u0, r.camera.v0, r.camera.kud, true};
         lv.ours_coverage.add(ours, truth, r.covariance);
+        const Eigen::Matrix<double, 5, 5>& c = r.covariance;
+        lv.ours_sigma.add({std::sqrt(0.5 * (c(0, 0) + c(1, 1))),
+                           std::sqrt(0.5 * (c(2, 2) + c(3, 3))), std::sqrt(c(4, 4))});
         for (size_t v = 0; v < ours_views.size(); ++v) {
           for (size_t k = 0; k < ours_true_px[v].size(); ++k) {
             lv.ours_raw_centres.add(ours_views[v].pixels[k] - ours_true_px[v][k]);
@@ -690,6 +806,12 @@ int main(int argc, char** argv) {
       vr.ok ? lv.visp.add(errors(vr, truth)) : void(++lv.visp.failed);
       raw.ok ? lv.ours_raw.add(errors(raw, truth)) : void(++lv.ours_raw.failed);
       exact.ok ? lv.exact.add(errors(exact, truth)) : void(++lv.exact.failed);
+      {
+        const Eigen::Matrix<double, 5, 5> c =
+            crb_intrinsics(truth, crb_poses, crb_points, crb_info);
+        lv.crb.add({std::sqrt(0.5 * (c(0, 0) + c(1, 1))), std::sqrt(0.5 * (c(2, 2) + c(3, 3))),
+                    std::sqrt(c(4, 4))});
+      }
       if (ours_views.size() == static_cast<size_t>(views)) {
         lv.ours_calib_s += ours_s;
         lv.opencv_calib_s += cv_s;
@@ -711,6 +833,8 @@ int main(int argc, char** argv) {
     merge(all.visp, lv.visp);
     merge(all.ours_raw, lv.ours_raw);
     merge(all.exact, lv.exact);
+    merge(all.crb, lv.crb);
+    merge(all.ours_sigma, lv.ours_sigma);
     all.ours_centres.merge(lv.ours_centres);
     all.ours_raw_centres.merge(lv.ours_raw_centres);
     all.opencv_centres.merge(lv.opencv_centres);
