@@ -183,7 +183,7 @@ TEST_CASE("intrinsics covariance covers the truth on rendered circle grids", "[s
 }
 
 // Measured: coverage 0.925, NEES 5.55 (before the neighbours' windows were left out of the
-// ring: 0.657, 16.7; the 25 mm case above is the same to the digit either way).
+// ring: 0.657, 16.7; the 25 mm case above: the same coverage, NEES 5.31 before, 5.30 after).
 TEST_CASE("intrinsics covariance covers the truth on close circles at 1.0-1.5 px of blur",
           "[slow]") {
   Renderer renderer(omni::testkit::plain_circle_grid(7, 9, 0.02, 0.012), 20261224, 1.0, 1.5);
