@@ -51,12 +51,11 @@
 // (views_per_draw). The checkerboards and the 5 MP sets keep their defaults.
 // The Cramér–Rao bound (crb_*): for each draw the covariance of the best unbiased calibration from
 // these images' circle centres (crb_intrinsics: each centre's Fisher information from the view
-// rendered without noise, propagated through the projection at the truth), reported as the
-// expected errors in the same RMS form: crb_focal_err_px, crb_pp_err_px, crb_kud_err, per level
-// too, and ratio_crb_{focal,pp}_err_vs_opencv: the least ratio to OpenCV's any centre estimator
-// could reach on these images. ours_stated_{focal,pp}_err_px: the same form of ours' own
-// covariance (what it says its errors are).
-// It measures; it never asserts.
+// rendered without noise, shifted by ±0.1 px, propagated through the projection at the truth),
+// reported as the expected errors in the same RMS form: crb_focal_err_px, crb_pp_err_px,
+// crb_kud_err, per level too, and ratio_crb_{focal,pp}_err_vs_opencv: the least ratio to OpenCV's
+// any centre estimator could reach on these images. ours_stated_{focal,pp}_err_px: the same form of
+// ours' own covariance (what it says its errors are). It measures; it never asserts.
 #include <visp3/vision/vpCalibration.h>
 
 #include <algorithm>
@@ -227,19 +226,35 @@ void label(const std::vector<Eigen::Vector2d>& found, const std::vector<vpImageP
 }
 
 // The Fisher information (2×2, 1/px²) of each circle's image position in one view, as an unbiased
-// estimator at the Cramér–Rao bound would see it: Σ ∇I ∇Iᵀ / σ² over the circle's pixels of the
-// view rendered without noise (∇I by central differences; σ² the rendering's noise plus the 8-bit
-// rounding, 1/12 grey²). A pixel belongs to the circle whose true centre image is nearest, within
-// its rim's reach plus 4 px (so that neither a neighbour's edge nor the board's enters). Only the
-// position is estimated (the circle's size, contrast and the background taken as known): the
-// bound is the lowest any centre estimator can reach, optimistic if anything.
-std::vector<Eigen::Matrix2d> centre_information(const vpImage<unsigned char>& clean,
-                                                const camera::Intrinsicsd& cam,
+// estimator at the Cramér–Rao bound would see it: Σ g gᵀ / σ² over the circle's pixels, g the
+// rendered image's derivative with respect to the circle's image position and σ² the rendering's
+// noise plus the 8-bit rounding (1/12 grey²). g is taken from two renders without noise at
+// u0 ± δ (and v0 ± δ): moving the principal point moves every projected point by the same
+// pixels, the illumination staying put, which is what moving the circle does. (A central
+// difference across neighbouring pixels instead widens the blurred edge by the pixel pair and
+// underestimates Σ g² by 25 % at 0.6 px of blur.) A pixel belongs to the circle whose true
+// centre image is nearest, within its rim's reach plus 4 px (so that neither a neighbour's edge
+// nor the board's enters). Only the position is estimated (the circle's size, contrast and the
+// background taken as known): the bound is the lowest any centre estimator can reach, optimistic
+// if anything.
+std::vector<Eigen::Matrix2d> centre_information(const camera::Intrinsicsd& cam,
+                                                const std::vector<sim::PlanarObject>& scene,
+                                                const sim::ImageFormation& formation,
                                                 const Rigid3d& cam_from_target,
                                                 const DotTarget& target,
-                                                const std::vector<Eigen::Vector2d>& true_px,
-                                                double noise_grey) {
-  const double var = noise_grey * noise_grey + 1.0 / 12.0;
+                                                const std::vector<Eigen::Vector2d>& true_px) {
+  const double var = formation.noise_sigma_grey * formation.noise_sigma_grey + 1.0 / 12.0;
+  sim::ImageFormation clean = formation;
+  clean.noise_sigma_grey = 0;
+  constexpr double kShiftPx = 0.1;
+  auto shifted = [&](double du, double dv) {
+    camera::Intrinsicsd c = cam;
+    c.u0 += du;
+    c.v0 += dv;
+    return sim::render(c, kWidth, kHeight, scene, clean, 0);
+  };
+  const auto u_plus = shifted(kShiftPx, 0), u_minus = shifted(-kShiftPx, 0);
+  const auto v_plus = shifted(0, kShiftPx), v_minus = shifted(0, -kShiftPx);
   std::vector<double> reach(true_px.size(), 0);
   for (size_t k = 0; k < true_px.size(); ++k) {
     const Eigen::Vector3d c =
@@ -254,11 +269,10 @@ std::vector<Eigen::Matrix2d> centre_information(const vpImage<unsigned char>& cl
     reach[k] += 4;
   }
   std::vector<Eigen::Matrix2d> info(true_px.size(), Eigen::Matrix2d::Zero());
-  const int W = static_cast<int>(clean.getWidth()), H = static_cast<int>(clean.getHeight());
-  for (int v = 1; v + 1 < H; ++v)
-    for (int u = 1; u + 1 < W; ++u) {
-      const Eigen::Vector2d g(0.5 * (clean[v][u + 1] - clean[v][u - 1]),
-                              0.5 * (clean[v + 1][u] - clean[v - 1][u]));
+  for (unsigned v = 0; v < kHeight; ++v)
+    for (unsigned u = 0; u < kWidth; ++u) {
+      const Eigen::Vector2d g((static_cast<double>(u_plus[v][u]) - u_minus[v][u]) / (2 * kShiftPx),
+                              (static_cast<double>(v_plus[v][u]) - v_minus[v][u]) / (2 * kShiftPx));
       if (g.squaredNorm() == 0) continue;
       size_t best = 0;
       double best_d = 1e30;
@@ -680,14 +694,10 @@ int main(int argc, char** argv) {
         ours_true_px.push_back(ours_true);
         ours_views.push_back(iv);
         {
-          // The same view without noise (the noise's seed changes only the noise).
-          sim::ImageFormation clean = formation;
-          clean.noise_sigma_grey = 0;
           std::vector<Eigen::Vector2d> tc_px;
           for (const vpImagePoint& p : tc) tc_px.emplace_back(p.get_u(), p.get_v());
           const std::vector<Eigen::Matrix2d> by_dot =
-              centre_information(sim::render(truth, kWidth, kHeight, scene, clean, 0), truth,
-                                 cam_from_target, target, tc_px, formation.noise_sigma_grey);
+              centre_information(truth, scene, formation, cam_from_target, target, tc_px);
           std::vector<Eigen::Matrix2d> in_view_order;
           for (const Eigen::Vector3d& p : iv.points)
             in_view_order.push_back(
