@@ -1,11 +1,16 @@
 // Analytic anti-aliased rendering of planar objects (see render.hpp, docs/vision.md "Renderer").
 #include "core/sim/render.hpp"
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <string>
+#include <utility>
 
 #include "core/common/error.hpp"
 #include "core/sim/render_noise.hpp"
@@ -18,7 +23,9 @@ struct PlaneMap {
   const camera::Intrinsicsd* cam;
   Eigen::Matrix3d h_inv;
   bool valid = false;
-  PlaneMap(const camera::Intrinsicsd& c, const Rigid3d& cam_from_object) : cam(&c) {
+  double blur_px = 0;  ///< the optics' Gaussian blur σ [px], applied with the pixel's footprint
+  PlaneMap(const camera::Intrinsicsd& c, const Rigid3d& cam_from_object, double blur_sigma_px = 0)
+      : cam(&c), blur_px(blur_sigma_px) {
     Eigen::Matrix3d h;
     h.col(0) = cam_from_object.linear().col(0);
     h.col(1) = cam_from_object.linear().col(1);
@@ -41,13 +48,25 @@ struct PlaneMap {
     by = (h_inv(1, 0) * x + h_inv(1, 1) * y + h_inv(1, 2)) / w;
     return true;
   }
-  // K = ∂b/∂(u, v), central differences over the pixel (the mean Jacobian across its footprint).
+  // K = ∂b/∂(u, v) at the pixel centre, in closed form: ∂b/∂(x, y) of the homography times the
+  // inverse of the camera model's ∂(u, v)/∂(x, y) (one inverse of the model per pixel; central
+  // differences over the pixel took four, most of the time of a frame with many edges, and differ
+  // from it only at second order).
   bool jacobian(double u, double v, Eigen::Matrix2d& k) const {
-    double ax, ay, bx, by, cx, cy, dx, dy;
-    if (!(*this)(u + 0.5, v, ax, ay) || !(*this)(u - 0.5, v, bx, by) ||
-        !(*this)(u, v + 0.5, cx, cy) || !(*this)(u, v - 0.5, dx, dy))
-      return false;
-    k << ax - bx, cx - dx, ay - by, cy - dy;
+    const Eigen::Vector2d xy = cam->normalised_from_pixel(Eigen::Vector2d(u, v));
+    if (!(std::isfinite(xy.x()) && std::isfinite(xy.y()))) return false;
+    const double w = h_inv(2, 0) * xy.x() + h_inv(2, 1) * xy.y() + h_inv(2, 2);
+    if (w <= 1e-12) return false;
+    const double bx = (h_inv(0, 0) * xy.x() + h_inv(0, 1) * xy.y() + h_inv(0, 2)) / w;
+    const double by = (h_inv(1, 0) * xy.x() + h_inv(1, 1) * xy.y() + h_inv(1, 2)) / w;
+    Eigen::Matrix2d db_dxy;
+    db_dxy << (h_inv(0, 0) - bx * h_inv(2, 0)) / w, (h_inv(0, 1) - bx * h_inv(2, 1)) / w,
+        (h_inv(1, 0) - by * h_inv(2, 0)) / w, (h_inv(1, 1) - by * h_inv(2, 1)) / w;
+    Eigen::Matrix<double, 2, 3> d_uv;
+    cam->project(Eigen::Vector3d(xy.x(), xy.y(), 1.0), &d_uv);
+    const Eigen::Matrix2d duv_dxy = d_uv.leftCols<2>();
+    if (!(std::abs(duv_dxy.determinant()) > 0)) return false;
+    k = db_dxy * duv_dxy.inverse();
     return true;
   }
 };
@@ -55,7 +74,7 @@ struct PlaneMap {
 // Area of the unit pixel square on the inner side of a straight edge: the CDF at `d` of the sum of
 // two uniforms of widths A = |m_u|, B = |m_v| (a trapezoid). m = Kᵀ·n_b, d = signed distance to the
 // edge in object units (positive inside). Exact for a straight edge and an affine pixel footprint.
-double coverage(double d, double mu, double mv) {
+double box_coverage(double d, double mu, double mv) {
   double a = std::abs(mu);
   double b = std::abs(mv);
   if (a < b) std::swap(a, b);
@@ -69,11 +88,42 @@ double coverage(double d, double mu, double mv) {
   return (h1 + d) * (h1 + d) / (2.0 * a * b);
 }
 
-// Coverage of a half-plane with unit normal n (object frame, pointing outward) at distance d.
-double edge_coverage(const Eigen::Matrix2d& k, double nx, double ny, double d) {
+// The standard normal's CDF Φ and density φ, and the smoothed ramps J₁(t) = E[(t + Z)⁺] =
+// tΦ + φ and J₂(t) = E[((t + Z)⁺)²]/2 = ((t² + 1)Φ + tφ)/2, Z ~ N(0, 1).
+inline double normal_cdf(double t) { return 0.5 * std::erfc(-t / std::sqrt(2.0)); }
+inline double normal_pdf(double t) { return std::exp(-0.5 * t * t) / std::sqrt(2.0 * M_PI); }
+inline double ramp1(double t) { return t * normal_cdf(t) + normal_pdf(t); }
+inline double ramp2(double t) { return 0.5 * ((t * t + 1.0) * normal_cdf(t) + t * normal_pdf(t)); }
+
+// The same edge seen through a Gaussian blur of σ `s` along the edge's normal (object units): the
+// CDF at `d` of the two uniforms plus N(0, s²). The trapezoid's CDF is (R₂(d + h₁) − R₂(d + h₀) −
+// R₂(d − h₀) + R₂(d − h₁))/(AB), R₂(x) = (x⁺)²/2, and the blur turns each R₂(x) into s²·J₂(x/s);
+// a width far below s is taken as zero (the error is of the order of its square).
+double coverage(double d, double mu, double mv, double s) {
+  if (!(s > 0.0)) return box_coverage(d, mu, mv);
+  double a = std::abs(mu);
+  double b = std::abs(mv);
+  if (a < b) std::swap(a, b);
+  // Beyond 5.5 s of the trapezoid the blur's tail is below 2·10⁻⁸.
+  if (d >= 0.5 * (a + b) + 5.5 * s) return 1.0;
+  if (d <= -0.5 * (a + b) - 5.5 * s) return 0.0;
+  if (a < 1e-4 * s) return normal_cdf(d / s);
+  if (b < 1e-4 * s) return s / a * (ramp1((d + 0.5 * a) / s) - ramp1((d - 0.5 * a) / s));
+  const double h1 = 0.5 * (a + b), h0 = 0.5 * (a - b);
+  const double c =
+      s * s / (a * b) *
+      (ramp2((d + h1) / s) - ramp2((d + h0) / s) - ramp2((d - h0) / s) + ramp2((d - h1) / s));
+  return std::clamp(c, 0.0, 1.0);
+}
+
+// Coverage of a half-plane with unit normal n (object frame, pointing outward) at distance d,
+// through the pixel's footprint K (pixel → object) and the map's blur: a Gaussian of σ px in the
+// image has σ·|Kᵀn| along the normal on the plane.
+double edge_coverage(const PlaneMap& map, const Eigen::Matrix2d& k, double nx, double ny,
+                     double d) {
   const double mu = k(0, 0) * nx + k(1, 0) * ny;
   const double mv = k(0, 1) * nx + k(1, 1) * ny;
-  return coverage(d, mu, mv);
+  return coverage(d, mu, mv, map.blur_px * std::hypot(mu, mv));
 }
 
 // Coverage of an axis-aligned rectangle [x0,x1]×[y0,y1] (product of the two 1-D coverages; exact
@@ -91,8 +141,8 @@ struct Rect {
     if (dx < -near || dy < -near) return 0.0;
     Eigen::Matrix2d k;
     if (!map.jacobian(u, v, k)) return dx > 0 && dy > 0 ? 1.0 : 0.0;
-    const double cx = dx > near ? 1.0 : edge_coverage(k, 1.0, 0.0, dx);
-    const double cy = dy > near ? 1.0 : edge_coverage(k, 0.0, 1.0, dy);
+    const double cx = dx > near ? 1.0 : edge_coverage(map, k, 1.0, 0.0, dx);
+    const double cy = dy > near ? 1.0 : edge_coverage(map, k, 0.0, 1.0, dy);
     return cx * cy;
   }
 };
@@ -202,25 +252,50 @@ struct BoardShader {
 
 struct DotShader : BoardShader {
   const DotTarget& t;
-  bool shade(int u, int v, double bx, double by, double& alpha, double& colour) const {
+  bool shade(double u, double v, double bx, double by, double& alpha, double& colour) const {
     if (!cover(u, v, bx, by, alpha)) return false;
-    const int c = std::clamp(static_cast<int>(std::lround(bx / t.pitch_m)), 0, t.cols - 1);
-    const int r = std::clamp(static_cast<int>(std::lround(by / t.pitch_m)), 0, t.rows - 1);
-    const double ex = bx - c * t.pitch_m;
-    const double ey = by - r * t.pitch_m;
-    const double dist = std::sqrt(ex * ex + ey * ey);
-    const double d = 0.5 * t.diameter_m(r, c) - dist;  // > 0 inside the dot
-    double dark = d > near ? 1.0 : 0.0;
-    if (std::abs(d) <= near) {
-      Eigen::Matrix2d k;
-      if (dist > 0.0 && map.jacobian(u, v, k)) {
-        dark = edge_coverage(k, ex / dist, ey / dist, d);
-      } else {
-        dark = d > 0.0 ? 1.0 : 0.0;
+    // The dots do not overlap and the blur is linear, so a pixel's dark fraction is the sum of
+    // each dot's blurred coverage: the nearest dot's and its neighbours', whose blurred edges may
+    // reach this pixel too when the gap between dots is narrow.
+    const int c0 = static_cast<int>(std::lround(bx / t.pitch_m));
+    const int r0 = static_cast<int>(std::lround(by / t.pitch_m));
+    double dark = 0.0;
+    Eigen::Matrix2d k;
+    bool have_k = false, k_ok = false;
+    for (int r = std::max(0, std::min(r0, t.rows - 1) - 1);
+         r <= std::min(t.rows - 1, std::max(r0, 0) + 1); ++r)
+      for (int c = std::max(0, std::min(c0, t.cols - 1) - 1);
+           c <= std::min(t.cols - 1, std::max(c0, 0) + 1); ++c) {
+        const double ex = bx - c * t.pitch_m;
+        const double ey = by - r * t.pitch_m;
+        const double dist = std::sqrt(ex * ex + ey * ey);
+        const double d = 0.5 * t.diameter_m(r, c) - dist;  // > 0 inside the dot
+        if (d > near) {
+          dark += 1.0;
+        } else if (d >= -near) {
+          if (!have_k) {
+            k_ok = map.jacobian(u, v, k);
+            have_k = true;
+          }
+          dark += dist > 0.0 && k_ok
+                      ? dot_coverage(k, ex / dist, ey / dist, d, 0.5 * t.diameter_m(r, c))
+                      : (d > 0.0 ? 1.0 : 0.0);
+        }
       }
-    }
-    colour = grey(dark);
+    colour = grey(std::min(dark, 1.0));
     return true;
+  }
+  // A dot's coverage at distance d inside its rim (outward normal n, radius `radius`): the
+  // straight edge's, with the rim's curvature. What spreads a point along the rim, the blur and
+  // the pixel's square, of variance σ_t² = (σ² + 1/12)·|Kᵀt|² (t the tangent), meets the curved
+  // rim σ_t²/(2R) further in (to first order in σ_t/R), so that the dot's level lines lie that
+  // much inside the rim and its dark area stays πR² (the straight edge alone adds π·σ_t²: a ring
+  // 1.5 grey too dark about a dot of 4 px radius at 0.6 px of blur).
+  double dot_coverage(const Eigen::Matrix2d& k, double nx, double ny, double d,
+                      double radius) const {
+    const double tu = -k(0, 0) * ny + k(1, 0) * nx, tv = -k(0, 1) * ny + k(1, 1) * nx;
+    const double spread = (map.blur_px * map.blur_px + 1.0 / 12.0) * (tu * tu + tv * tv);
+    return edge_coverage(map, k, nx, ny, d - 0.5 * spread / radius);
   }
   double edge_distance(double bx, double by) const {
     double d = std::abs(board.inside(bx, by));
@@ -242,7 +317,7 @@ bool is_black_square(const Checkerboard& cb, int ix, int iy) {
 
 struct CheckerShader : BoardShader {
   const Checkerboard& cb;
-  bool shade(int u, int v, double bx, double by, double& alpha, double& colour) const {
+  bool shade(double u, double v, double bx, double by, double& alpha, double& colour) const {
     if (!cover(u, v, bx, by, alpha)) return false;
     const double s = cb.square_m;
     const int ix = static_cast<int>(std::floor(bx / s));
@@ -258,8 +333,8 @@ struct CheckerShader : BoardShader {
     if (dx <= near || dy <= near) {
       Eigen::Matrix2d k;
       if (map.jacobian(u, v, k)) {
-        if (dx <= near) cx = edge_coverage(k, 1.0, 0.0, dx);
-        if (dy <= near) cy = edge_coverage(k, 0.0, 1.0, dy);
+        if (dx <= near) cx = edge_coverage(map, k, 1.0, 0.0, dx);
+        if (dy <= near) cy = edge_coverage(map, k, 0.0, 1.0, dy);
       }
     }
     const double dark = cx * cy * is_black_square(cb, ix, iy) +
@@ -282,7 +357,7 @@ struct PatchShader {
   const PlaneMap& map;
   Rect rect;
   double near;
-  bool shade(int u, int v, double bx, double by, double& alpha, double& colour) const {
+  bool shade(double u, double v, double bx, double by, double& alpha, double& colour) const {
     colour = patch.grey;
     if (!patch.elliptic) {
       if (rect.inside(bx, by) < -near) return false;
@@ -303,7 +378,8 @@ struct PatchShader {
     if (d < -near) return false;
     alpha = d > near ? 1.0 : 0.0;
     Eigen::Matrix2d k;
-    if (std::abs(d) <= near && map.jacobian(u, v, k)) alpha = edge_coverage(k, gx / gn, gy / gn, d);
+    if (std::abs(d) <= near && map.jacobian(u, v, k))
+      alpha = edge_coverage(map, k, gx / gn, gy / gn, d);
     return alpha > 0.0;
   }
   double edge_distance(double bx, double by) const {
@@ -323,8 +399,9 @@ struct PatchShader {
 template <typename Shader>
 class Painter {
  public:
-  Painter(const Shader& sh, const PlaneMap& map, double near, Canvas& canvas)
-      : sh_(sh), map_(map), near_(near), canvas_(canvas) {}
+  Painter(const Shader& sh, const PlaneMap& map, double near, Canvas& canvas,
+          std::vector<std::pair<int, int>>* partial)
+      : sh_(sh), map_(map), near_(near), canvas_(canvas), partial_(partial) {}
 
   void run(const Box& b) {
     const int tile = 32;
@@ -335,6 +412,7 @@ class Painter {
 
  private:
   void put(int u, int v, double alpha, double colour) {
+    if (partial_ && alpha < 1.0) partial_->emplace_back(u, v);
     float& p = canvas_.at(u, v);
     p = static_cast<float>(p * (1.0 - alpha) + alpha * colour);
   }
@@ -384,52 +462,41 @@ class Painter {
   const PlaneMap& map_;
   double near_;
   Canvas& canvas_;
+  std::vector<std::pair<int, int>>* partial_;  ///< where the object's coverage was partial
 };
 
 template <typename Shader>
-void paint(const Shader& sh, const PlaneMap& map, const Box& b, double near, Canvas& canvas) {
-  Painter<Shader>(sh, map, near, canvas).run(b);
+void paint(const Shader& sh, const PlaneMap& map, const Box& b, double near, Canvas& canvas,
+           std::vector<std::pair<int, int>>* partial = nullptr) {
+  Painter<Shader>(sh, map, near, canvas, partial).run(b);
 }
 
-// Separable Gaussian blur of the canvas (its outside is the flat background, replicated).
-void blur(Canvas& canvas, double sigma, float background) {
-  if (sigma <= 0.0) return;
-  const int rad = std::max(1, static_cast<int>(std::ceil(3.0 * sigma)));
-  std::vector<float> kernel(2 * rad + 1);
-  double sum = 0.0;
-  for (int i = -rad; i <= rad; ++i) {
-    kernel[i + rad] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
-    sum += kernel[i + rad];
+// An object without blur, for the overlaps of one object's edge with another's (render): its
+// coverage and grey at any image position, the pixel's footprint kept.
+struct SharpObject {
+  std::unique_ptr<PlaneMap> map;  // on the heap: the shader refers to it
+  Box box;
+  std::function<bool(double, double, double, double, double&, double&)> shader;
+  bool shade(double u, double v, double& alpha, double& colour) const {
+    double bx, by;
+    if (!(*map)(u, v, bx, by)) return false;
+    return shader(u, v, bx, by, alpha, colour);
   }
-  for (auto& k : kernel) k = static_cast<float>(k / sum);
-  const int w = canvas.stride;
-  const int h = static_cast<int>(canvas.px.size()) / w;
-  std::vector<float> row(w + 2 * rad), tmp(canvas.px.size());
-  for (int y = 0; y < h; ++y) {
-    std::fill(row.begin(), row.end(), background);
-    std::copy(canvas.px.begin() + y * w, canvas.px.begin() + (y + 1) * w, row.begin() + rad);
-    for (int x = 0; x < w; ++x) {
-      float acc = 0.f;
-      for (int i = 0; i <= 2 * rad; ++i) acc += kernel[i] * row[x + i];
-      tmp[y * w + x] = acc;
-    }
-  }
-  std::vector<float> acc(w);
-  for (int y = 0; y < h; ++y) {
-    std::fill(acc.begin(), acc.end(), 0.f);
-    for (int i = -rad; i <= rad; ++i) {
-      const int yy = y + i;
-      const float k = kernel[i + rad];
-      if (yy < 0 || yy >= h) {
-        for (int x = 0; x < w; ++x) acc[x] += k * background;
-      } else {
-        const float* src = &tmp[yy * w];
-        for (int x = 0; x < w; ++x) acc[x] += k * src[x];
-      }
-    }
-    std::copy(acc.begin(), acc.end(), canvas.px.begin() + y * w);
-  }
+};
+
+template <typename Shader>
+std::function<bool(double, double, double, double, double&, double&)> shader_function(Shader sh) {
+  return [sh](double u, double v, double bx, double by, double& alpha, double& colour) {
+    return sh.shade(u, v, bx, by, alpha, colour);
+  };
 }
+
+// Probabilists' Gauss–Hermite rule of 7 nodes: Σ wᵢ f(xᵢ) ≈ E[f(Z)], Z ~ N(0, 1).
+constexpr double kHermiteX[7] = {-3.750439717725742, -2.366759410734541, -1.154405394739968, 0.0,
+                                 1.154405394739968,  2.366759410734541,  3.750439717725742};
+constexpr double kHermiteW[7] = {0.000548268855972, 0.030757123967586, 0.240123178605013,
+                                 0.457142857142857, 0.240123178605013, 0.030757123967586,
+                                 0.000548268855972};
 
 }  // namespace
 
@@ -461,7 +528,8 @@ vpImage<unsigned char> render(const camera::Intrinsicsd& cam, unsigned width, un
   cam.check();
   const int w = static_cast<int>(width);
   const int h = static_cast<int>(height);
-  const int pad = 2 + static_cast<int>(std::ceil(3.0 * formation.blur_sigma_px));
+  // The blur's reach: 5σ (its tail beyond is below 3·10⁻⁷ of the contrast).
+  const int pad = 2 + static_cast<int>(std::ceil(5.0 * formation.blur_sigma_px));
 
   // Boxes of all objects and their union (the only region that is rendered and blurred).
   std::vector<Box> boxes(objects.size());
@@ -478,27 +546,66 @@ vpImage<unsigned char> render(const camera::Intrinsicsd& cam, unsigned width, un
   }
   const float bg = static_cast<float>(formation.background);
   Canvas canvas{all, 0, {}};
+  std::vector<SharpObject> sharp;  // the objects painted so far, without blur
   if (!all.empty()) {
     canvas.stride = all.x1 - all.x0 + 1;
     canvas.px.assign(static_cast<size_t>(canvas.stride) * (all.y1 - all.y0 + 1), bg);
     for (size_t i = 0; i < objects.size(); ++i) {
       if (boxes[i].empty()) continue;
       const PlanarObject& obj = objects[i];
-      const PlaneMap map(cam, obj.cam_from_object);
+      const PlaneMap map(cam, obj.cam_from_object, formation.blur_sigma_px);
       if (!map.valid) continue;  // plane seen edge-on: nothing visible
       const Rect rect = object_rect(obj);
-      // Anti-aliasing reach: a pixel footprint's half-diagonal in object metres, with margin.
-      const double near = std::isfinite(reach[i]) ? 1.5 * reach[i] : 1e9;
+      // Anti-aliasing reach: a pixel footprint's half-diagonal in object metres, with margin, and
+      // the blur's 5σ (reach[i] is |K|_F, at least √2 times the metres per pixel along any edge).
+      const double near =
+          std::isfinite(reach[i]) ? (1.5 + 3.6 * formation.blur_sigma_px) * reach[i] : 1e9;
+      // Where this object's edge is partial over an object painted before, record it (below).
+      std::vector<std::pair<int, int>> partial;
+      std::vector<std::pair<int, int>>* over = sharp.empty() ? nullptr : &partial;
+      auto sharp_map = std::make_unique<PlaneMap>(cam, obj.cam_from_object, 0.0);
+      const PlaneMap& m0 = *sharp_map;
+      const double near0 = std::isfinite(reach[i]) ? 1.5 * reach[i] : 1e9;
+      SharpObject so{std::move(sharp_map), boxes[i], {}};
       if (const auto* t = std::get_if<DotTarget>(&obj.pattern)) {
-        paint(DotShader{{map, rect, near, formation}, *t}, map, boxes[i], near, canvas);
+        paint(DotShader{{map, rect, near, formation}, *t}, map, boxes[i], near, canvas, over);
+        so.shader = shader_function(DotShader{{m0, rect, near0, formation}, *t});
       } else if (const auto* c = std::get_if<Checkerboard>(&obj.pattern)) {
-        paint(CheckerShader{{map, rect, near, formation}, *c}, map, boxes[i], near, canvas);
+        paint(CheckerShader{{map, rect, near, formation}, *c}, map, boxes[i], near, canvas, over);
+        so.shader = shader_function(CheckerShader{{m0, rect, near0, formation}, *c});
       } else {
-        paint(PatchShader{std::get<FlatPatch>(obj.pattern), map, rect, near}, map, boxes[i], near,
-              canvas);
+        const auto& p = std::get<FlatPatch>(obj.pattern);
+        paint(PatchShader{p, map, rect, near}, map, boxes[i], near, canvas, over);
+        so.shader = shader_function(PatchShader{p, m0, rect, near0});
+      }
+      sharp.push_back(std::move(so));
+      // The blurred coverage composited over what lies below, p·(1 − α) + α·c, is exact only
+      // where that is uniform across the blur; where this object's blurred edge meets another's
+      // (a card grazing a dot) the blur must act on the sharp composite, as a lens does: there
+      // the pixel is the composite without blur (each object's pixel footprint kept) averaged
+      // over the blur's Gaussian by a 7×7 Gauss–Hermite rule.
+      const double sb = formation.blur_sigma_px;
+      for (const auto& [u, v] : partial) {
+        bool below = false;
+        for (size_t j = 0; j + 1 < sharp.size() && !below; ++j) {
+          const Box& b = sharp[j].box;
+          below = u >= b.x0 && u <= b.x1 && v >= b.y0 && v <= b.y1;
+        }
+        if (!below || !(sb > 0.0)) continue;
+        double value = 0.0;
+        for (int a = 0; a < 7; ++a)
+          for (int b = 0; b < 7; ++b) {
+            const double uu = u + sb * kHermiteX[a], vv = v + sb * kHermiteX[b];
+            double p = bg;
+            for (const SharpObject& o : sharp) {
+              double alpha = 0, colour = 0;
+              if (o.shade(uu, vv, alpha, colour)) p = p * (1.0 - alpha) + alpha * colour;
+            }
+            value += kHermiteW[a] * kHermiteW[b] * p;
+          }
+        canvas.at(u, v) = static_cast<float>(value);
       }
     }
-    blur(canvas, formation.blur_sigma_px, bg);
   }
 
   // Illumination gradient and noise over the whole image, then rounding to 8 bits.

@@ -6,11 +6,13 @@
 // model (core/camera/intrinsics.hpp: u = u0 + px·x·(1 + kud·r²), inverted by Newton iterations, so
 // rendering and `true_dot_centres` use one and the same camera) onto the object's plane; the local
 // 2×2 Jacobian of that map turns the signed distance to the nearest pattern edge into a pixel-space
-// half-plane, and the pixel's coverage is the exact area of the unit pixel square on the inner side
-// of that half-plane. Then, in this order: illumination gradient (multiplicative), Gaussian defocus
-// blur (inside the objects' boxes only: the background is flat, so blurring it changes nothing),
-// Gaussian sensor noise over the whole image (table-driven, from a xoshiro256** stream seeded by
-// `seed`), rounding to 8 bits.
+// half-plane, and the pixel's coverage is that half-plane seen through the unit pixel square and
+// the Gaussian defocus blur together, in closed form (the blur acts on the scene before the pixels
+// integrate it, as a lens's does; a dot's rim is taken with its curvature to first order; where one
+// object's blurred edge overlaps another's, the sharp composite is averaged over the blur by
+// Gauss–Hermite quadrature). Then illumination gradient (multiplicative), Gaussian sensor noise
+// over the whole image (table-driven, from a xoshiro256** stream seeded by `seed`), rounding to
+// 8 bits.
 //
 // Conventions: pixel (u = column, v = row) integer coordinates are pixel centres (ViSP, OpenCV);
 // frames: `cam_from_object` maps object-frame points [m] to the camera frame (x right, y down,

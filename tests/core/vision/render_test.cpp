@@ -127,6 +127,127 @@ TEST_CASE("rendered dot centroid matches the exact image's area centroid", "[ren
   }
 }
 
+// The blur is the lens's: it acts on the image before the pixels integrate it, so a blurred edge
+// is the step convolved with the Gaussian and the pixel's square. The reference is the same scene
+// rendered without blur at 8× the resolution (each fine pixel's own footprint 1/64 of a pixel),
+// blurred there by the Gaussian (σ·8 fine pixels: sampled that finely it is the continuous one)
+// and averaged over each pixel's 8×8 fine pixels. Blurring the rendered pixels instead (the
+// renderer before 2026-12-24) made a 0.6 px blur's edge the pixel's square convolved with spikes
+// one pixel apart (the Gaussian sampled at whole pixels: 1, 0.25, 0.004): measured against this
+// reference 2.90 grey rms on the dots' edges, 11.8 at most, and dot centroids 0.0018 px rms apart;
+// now 0.33 grey rms (the 8-bit rounding alone is 0.29), 1.04 at most, centroids 0.0011 px (mostly
+// the rounding). At 1.2 px the sampled Gaussian was already close: 0.54 grey rms then and now
+// (3.1 at most now: the rim's curvature beyond first order, σ/R = 0.2 on these 6 px dots).
+TEST_CASE("the blur acts before the pixels integrate: rendered = supersampled reference",
+          "[render][blur]") {
+  const omni::camera::Intrinsicsd cam{800, 800, 320, 240, -0.08, 0.0};
+  DotTarget t;
+  ImageFormation f;
+  f.noise_sigma_grey = 0;
+  f.gradient = 0;
+  const double blur = GENERATE(0.6, 1.2);
+  f.blur_sigma_px = blur;
+  const Rigid3d cam_from_target = pose(0.32, 0.7, 0.3, -0.045, -0.045);
+  const std::vector<PlanarObject> scene{{cam_from_target, t}};
+  const auto img = render(cam, 640, 480, scene, f, 1);
+  constexpr int S = 8;
+  omni::camera::Intrinsicsd fine = cam;
+  fine.px *= S;
+  fine.py *= S;
+  fine.u0 = S * cam.u0 + 0.5 * (S - 1);  // fine pixel centres 0..S−1 average to the pixel's
+  fine.v0 = S * cam.v0 + 0.5 * (S - 1);
+  ImageFormation sharp = f;
+  sharp.blur_sigma_px = 0;
+  const auto big = render(fine, 640 * S, 480 * S, scene, sharp, 1);
+  // The dots' windows, and the region of the fine image they need.
+  const int pad = 3 + static_cast<int>(std::ceil(4 * blur));
+  struct Window {
+    int u0, v0, u1, v1;
+  };
+  std::vector<Window> windows;
+  Window all{640, 480, -1, -1};
+  for (int r = 0; r < t.rows; ++r)
+    for (int c = 0; c < t.cols; ++c) {
+      double area;
+      Eigen::Vector2d centroid, lo, hi;
+      exact_dot_image(cam, cam_from_target, t, r, c, area, centroid, lo, hi);
+      const Window w{static_cast<int>(lo.x()) - pad, static_cast<int>(lo.y()) - pad,
+                     static_cast<int>(hi.x()) + pad, static_cast<int>(hi.y()) + pad};
+      REQUIRE((w.u0 >= 0 && w.v0 >= 0 && w.u1 < 640 && w.v1 < 480));
+      windows.push_back(w);
+      all = {std::min(all.u0, w.u0), std::min(all.v0, w.v0), std::max(all.u1, w.u1),
+             std::max(all.v1, w.v1)};
+    }
+  const double sg = blur * S;
+  const int rad = static_cast<int>(std::ceil(5 * sg));
+  std::vector<double> k(2 * rad + 1);
+  double ks = 0;
+  for (int i = -rad; i <= rad; ++i) ks += k[i + rad] = std::exp(-0.5 * i * i / (sg * sg));
+  for (double& x : k) x /= ks;
+  const int W = 640 * S, H = 480 * S;
+  const int fu0 = all.u0 * S, fu1 = all.u1 * S + S - 1, fv0 = all.v0 * S, fv1 = all.v1 * S + S - 1;
+  const int bw = fu1 - fu0 + 1;
+  // Rows blurred over the region's rows ± the kernel, then columns over the region.
+  std::vector<float> rows(static_cast<size_t>(bw) * (fv1 - fv0 + 1 + 2 * rad));
+  for (int v = fv0 - rad; v <= fv1 + rad; ++v)
+    for (int u = fu0; u <= fu1; ++u) {
+      const int vv = std::clamp(v, 0, H - 1);
+      double acc = 0;
+      for (int i = -rad; i <= rad; ++i) acc += k[i + rad] * big[vv][std::clamp(u + i, 0, W - 1)];
+      rows[static_cast<size_t>(v - fv0 + rad) * bw + (u - fu0)] = static_cast<float>(acc);
+    }
+  auto reference = [&](int u, int v) {
+    double acc = 0;
+    for (int j = 0; j < S; ++j)
+      for (int i = 0; i < S; ++i) {
+        const int fu = u * S + i, fv = v * S + j;
+        double col = 0;
+        for (int m = -rad; m <= rad; ++m)
+          col += k[m + rad] * rows[static_cast<size_t>(fv + m - fv0 + rad) * bw + (fu - fu0)];
+        acc += col;
+      }
+    return acc / (S * S);
+  };
+  double worst_grey = 0, worst_centroid = 0, sq_centroid = 0, sq_grey = 0;
+  int edge_pixels = 0;
+  for (const Window& w : windows) {
+    double s0 = 0, su0 = 0, sv0 = 0, s1 = 0, su1 = 0, sv1 = 0;
+    for (int v = w.v0; v <= w.v1; ++v)
+      for (int u = w.u0; u <= w.u1; ++u) {
+        const double ref = reference(u, v);
+        const double diff = img[v][u] - ref;
+        worst_grey = std::max(worst_grey, std::abs(diff));
+        if (ref > f.black + 1 && ref < f.white - 1) {  // on an edge
+          sq_grey += diff * diff;
+          ++edge_pixels;
+        }
+        const double w0 = f.white - ref, w1 = f.white - img[v][u];
+        s0 += w0;
+        su0 += w0 * u;
+        sv0 += w0 * v;
+        s1 += w1;
+        su1 += w1 * u;
+        sv1 += w1 * v;
+      }
+    const double dc = std::hypot(su1 / s1 - su0 / s0, sv1 / s1 - sv0 / s0);
+    worst_centroid = std::max(worst_centroid, dc);
+    sq_centroid += dc * dc;
+  }
+  const double rms_grey = std::sqrt(sq_grey / edge_pixels);
+  const double rms_centroid = std::sqrt(sq_centroid / windows.size());
+  WARN("blur " << blur << " px: difference from the reference on the edges " << rms_grey
+               << " grey rms, " << worst_grey << " at most; dot centroids " << rms_centroid
+               << " px rms apart, " << worst_centroid << " at most");
+  if (blur < 1.0) {
+    CHECK(rms_grey < 0.6);
+    CHECK(worst_grey < 2.0);
+  } else {
+    CHECK(rms_grey < 0.8);
+    CHECK(worst_grey < 4.0);
+  }
+  CHECK(rms_centroid < 0.003);
+}
+
 TEST_CASE("render is deterministic from the seed and the noise has the asked sigma", "[render]") {
   const auto cam = paper_camera();
   ImageFormation f;
