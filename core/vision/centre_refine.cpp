@@ -142,6 +142,10 @@ void for_band(const vpImage<unsigned char>& image, const Ellipse& e, const Eigen
   }
 }
 
+// The normal distribution's upper tail Q and density φ.
+inline double upper_tail(double t) { return 0.5 * std::erfc(t / std::sqrt(2.0)); }
+inline double density(double t) { return std::exp(-0.5 * t * t) / std::sqrt(2.0 * M_PI); }
+
 // Pass 3: the centroid of the dot's edge band only. Each pixel's weight is known in expectation
 // away from the edge (1 deeper than `b` inside the dot's ellipse, 0 as far outside), so those
 // pixels enter with that value instead of their noisy one, and only the band is measured. A
@@ -188,9 +192,54 @@ Eigen::Vector2d band_centre(const vpImage<unsigned char>& image, Eigen::Vector2d
   return c + Eigen::Vector2d(su / sw, sv / sw);
 }
 
-// The normal distribution's upper tail Q and density φ.
-inline double upper_tail(double t) { return 0.5 * std::erfc(t / std::sqrt(2.0)); }
-inline double density(double t) { return std::exp(-0.5 * t * t) / std::sqrt(2.0 * M_PI); }
+// Pass 4: the centre that best explains the edge band's pixels, by least squares (the maximum
+// likelihood under the pixels' noise): the band's weights w against the blurred ellipse's
+// expected weight Q((d − o)/σ) (d the distance to the ellipse about the centre c, σ the edge's,
+// o the edge's offset, fitted with c so that an ellipse of the wrong size is no error), by
+// Gauss–Newton from `c`. ∂/∂c = φ/σ·n (n the edge's normal), ∂/∂o = φ/σ: each pixel counts by
+// the slope of the edge it lies on, so that the pixels where the edge is flat, which carry
+// noise but no position, count for little. The band's centroid weighs them all alike, and its
+// centres' noise is 1.2–1.3× the Cramér–Rao bound's σ, this fit's 1.02–1.05× (docs/vision.md
+// "Detection" step 3). The model is point-symmetric about c, as the dot's image is, so an error
+// of its size, σ or profile moves no centre. NaN if the fit is degenerate or leaves the band.
+Eigen::Vector2d edge_fit_centre(const vpImage<unsigned char>& image, Eigen::Vector2d c,
+                                const Eigen::Matrix2d& moments_px2, double sigma_px,
+                                const Eigen::Vector3d& plane, const Eigen::Vector2d& c0,
+                                double dark, double b) {
+  const Eigen::Vector2d nan(std::nan(""), std::nan(""));
+  const Eigen::Matrix2d shape = moments_px2 - Eigen::Matrix2d::Identity() * sigma_px * sigma_px;
+  if (!(shape.determinant() > 1e-6) || !(shape.trace() > 0) || !(sigma_px > 0)) return nan;
+  const Ellipse e(shape);
+  if (!(e.rho_min > 0.3)) return nan;
+  const Eigen::Vector2d start = c;
+  double offset = 0;
+  for (int it = 0; it < 5; ++it) {
+    Eigen::Matrix3d n = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for_band(
+        image, e, c, b, plane, c0, dark,
+        [&](double dx, double dy, double dist, double, double w) {
+          if (!(std::abs(dist) < b)) return;
+          const double gx = e.A * dx + e.B * dy, gy = e.B * dx + e.C * dy;
+          const double gn = std::hypot(gx, gy);
+          if (!(gn > 0)) return;
+          const double t = (dist - offset) / sigma_px;
+          const double slope = density(t) / sigma_px;
+          const Eigen::Vector3d a(slope * gx / gn, slope * gy / gn, slope);
+          n += a * a.transpose();
+          g += a * (w - upper_tail(t));
+        },
+        [](double, int, int) {});
+    if (!(n.determinant() > 0)) return nan;
+    const Eigen::Vector3d step = n.ldlt().solve(g);
+    if (!step.allFinite()) return nan;
+    c += step.head<2>();
+    offset += step(2);
+    if ((c - start).norm() > b || std::abs(offset) > b) return nan;
+    if (step.head<2>().norm() < 1e-4) break;
+  }
+  return c;
+}
 
 // The two moments of an erf edge w(d) = Q((d − e)/σ) about a step at d = 0, over |d| < D:
 // T0 = ∫ (w − [d < 0]) dd, T1 = ∫ 2d·(w − [d < 0]) dd. Over the whole line T0 = e and
@@ -503,7 +552,10 @@ Eigen::Vector2d edge_band_centre(const vpImage<unsigned char>& image, const Refi
       std::isfinite(edge_sigma_px) ? std::max(1.0 / 12.0, edge_sigma_px * edge_sigma_px) : 1.0 / 12;
   const Eigen::Vector2d cb = band_centre(image, dot.window_centre_px, dot.cov_px2, spread,
                                          dot.plane, dot.plane_at_px, dot.dark, band_px);
-  return cb.allFinite() ? cb : dot.window_centre_px;
+  if (!cb.allFinite()) return dot.window_centre_px;
+  const Eigen::Vector2d cf = edge_fit_centre(image, cb, dot.cov_px2, std::sqrt(spread), dot.plane,
+                                             dot.plane_at_px, dot.dark, band_px);
+  return cf.allFinite() ? cf : cb;
 }
 
 double edge_band_reach_px(const vpImage<unsigned char>& image, const RefinedDot& dot,

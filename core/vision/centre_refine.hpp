@@ -97,8 +97,11 @@ RefinedDot refine_dot(const vpImage<unsigned char>& image, const Eigen::Vector2d
 
 /// The centre of a dot refined by refine_dot (on the same image) from its edge band of half-width
 /// `band_px` about the dot's ellipse, its moments less the edge's σ² (`edge_sigma_px`, so that the
-/// band is centred on the edge: the blur widens the moments by σ²); the window's centroid when
-/// the band is degenerate. InvalidArgument unless 0 < band_px.
+/// band is centred on the edge: the blur widens the moments by σ²): the band's centroid, then the
+/// centre of the blurred ellipse (an erf edge of that σ, its size free) fitted to the band's
+/// pixels by least squares, which weighs each pixel by the edge's slope there (the band's
+/// centroid where the fit fails, the window's centroid when the band is degenerate).
+/// InvalidArgument unless 0 < band_px.
 Eigen::Vector2d edge_band_centre(const vpImage<unsigned char>& image, const RefinedDot& dot,
                                  double band_px, double edge_sigma_px);
 

@@ -100,10 +100,12 @@ TEST_CASE("circle grids: the edge blur is measured", "[circles][blur]") {
 // (b) Beyond the blur the fixed 1.5 px band holds, it cuts the edge's tails and biases the centres;
 // the band that follows the blur does not. Rendered without noise (the centres' error is then all
 // bias) and with 2 grey (the bias and the noise together). Measured (rms without noise, with
-// noise; px): at 1.0 px blur the fixed band 0.0083, 0.0100, the adaptive one (2.08 px) 0.0035,
-// 0.0067; at 1.2 px 0.0132, 0.0145 against (2.47 px) 0.0031, 0.0072; at 1.5 px 0.0211, 0.0224
-// against (3.06 px) 0.0041, 0.0090; mean errors of the adaptive band below 2e-4 px. (The window's
-// centroid: 0.0046, 0.0119 at 1.2 px, its mean 5e-4 px up the illumination gradient.)
+// noise; px): at 1.0 px blur the fixed band 0.0091, 0.0107, the adaptive one (2.08 px, the centre
+// fitted to its edge profile) 0.0010, 0.0050; at 1.2 px 0.0132, 0.0149 against (2.47 px) 0.0012,
+// 0.0055; at 1.5 px 0.0206, 0.0216 against (3.06 px) 0.0015, 0.0063; mean errors of the adaptive
+// band below 2e-4 px. (Before the renderer blurred the pixel's footprint and before the fit, the
+// adaptive band gave 0.0035, 0.0067 at 1.0 px; the window's centroid then 0.0046, 0.0119 at 1.2 px,
+// its mean 5e-4 px up the illumination gradient.)
 TEST_CASE("circle grids: the band follows the blur, unbiased where the fixed band is not",
           "[circles][blur]") {
   for (double blur : {1.0, 1.2, 1.5}) {
@@ -125,16 +127,18 @@ TEST_CASE("circle grids: the band follows the blur, unbiased where the fixed ban
   }
 }
 
-// (c) At the blur the fixed band was chosen for (0.6 px) nothing changes: the band is 1.5 px in
-// every view and the centres' error is the fixed band's within a tenth (measured 0.00470 against
-// 0.00479 px rms with noise; the band is now centred on the edge, 0.07 px further in).
-TEST_CASE("circle grids at 0.6 px blur: the band and the centres as before", "[circles][blur]") {
+// (c) At the blur the fixed band was chosen for (0.6 px) the band is 1.5 px in every view, and the
+// centre fitted to the band's edge profile (edge_band_centre) is less noisy than the band's
+// centroid (a given band: refine_dot's own pass): measured 0.00396 against 0.00480 px rms with
+// noise (before the fit, 0.00470 against 0.00479).
+TEST_CASE("circle grids at 0.6 px blur: the band as before, the fitted centre less noisy",
+          "[circles][blur]") {
   const Run adaptive = run(0.6, 2.0, {}),
             fixed = run(0.6, 2.0, band(vision::kCircleGridEdgeBandPx));
   WARN("0.6 px blur: centres rms adaptive " << adaptive.rms << " px, fixed 1.5 px band "
                                             << fixed.rms << " px");
   CHECK(adaptive.band_px == vision::kCircleGridEdgeBandPx);
-  CHECK(std::abs(adaptive.rms - fixed.rms) < 0.1 * fixed.rms);
+  CHECK(adaptive.rms < fixed.rms);
 }
 
 // The fallback is said: a detection that could not hold the edge names the window's centroid.
