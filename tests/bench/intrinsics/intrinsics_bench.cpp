@@ -26,7 +26,10 @@
 // the same per level with the suffix _20deg, _40deg, _60deg (the level's largest tilt).
 // Centres against the true images of the circle centres (what explains the errors):
 // ours_raw_centre_rms_px (our centroids), ours_centre_rms_px / _max_px (after the bias
-// correction, the centres of the last fit), opencv_centre_rms_px / _max_px (findCirclesGrid's).
+// correction, the centres of the last fit), opencv_centre_rms_px / _max_px (findCirclesGrid's);
+// ours_centre_fisher_ratio, opencv_centre_fisher_ratio: the mean of eᵀFe/2 over the centres (e
+// the error, F the centre's Fisher information, centre_information): 1 for unbiased centres at
+// their Cramér–Rao bound, more for noisier or biased ones.
 // ours_raw_{focal,pp}_err_px: calibrate_intrinsics on our centroids without the bias correction;
 // exact_centres_{focal,pp}_err_px: on the exact images of the circle centres (the estimator and
 // model alone, without any centre error: ≈ 1e-12 px, so every error above is the centres').
@@ -140,20 +143,25 @@ struct Accum {
 };
 
 // Centre errors against the true images of the circle centres: RMS and largest [px].
+// With the centre's Fisher information F (centre_information) also eᵀFe/2, whose mean is 1 for
+// an unbiased centre at its Cramér–Rao bound (the error's χ² with 2 degrees of freedom, halved).
 struct CentreErr {
-  double sq = 0, max = 0;
+  double sq = 0, max = 0, fisher = 0;
   long n = 0;
-  void add(const Eigen::Vector2d& e) {
+  void add(const Eigen::Vector2d& e, const Eigen::Matrix2d& information) {
     sq += e.squaredNorm();
     max = std::max(max, e.norm());
+    fisher += 0.5 * e.dot(information * e);
     ++n;
   }
   void merge(const CentreErr& o) {
     sq += o.sq;
     max = std::max(max, o.max);
+    fisher += o.fisher;
     n += o.n;
   }
   double rms() const { return n ? std::sqrt(sq / n) : NAN; }
+  double fisher_ratio() const { return n ? fisher / n : NAN; }
 };
 
 // Monte Carlo check of calibrate_intrinsics' covariance: per draw the error e of (px, py, u0, v0,
@@ -344,6 +352,8 @@ void put(nlohmann::json& j, const std::string& suffix, const Level& l) {
   j["ours_raw_centre_rms_px" + suffix] = l.ours_raw_centres.rms();
   j["opencv_centre_rms_px" + suffix] = l.opencv_centres.rms();
   j["opencv_centre_max_px" + suffix] = l.opencv_centres.max;
+  j["ours_centre_fisher_ratio" + suffix] = l.ours_centres.fisher_ratio();
+  j["opencv_centre_fisher_ratio" + suffix] = l.opencv_centres.fisher_ratio();
   l.ours_coverage.put(j, "ours_", suffix);
   j["draws" + suffix] = l.draws;
   j["ours_failed" + suffix] = l.ours.failed;
@@ -693,16 +703,17 @@ int main(int argc, char** argv) {
         label(ours_c.centres_px, tc, target, iv.points, iv.pixels, ours_true);
         ours_true_px.push_back(ours_true);
         ours_views.push_back(iv);
+        std::vector<Eigen::Vector2d> tc_px;
+        for (const vpImagePoint& p : tc) tc_px.emplace_back(p.get_u(), p.get_v());
+        const std::vector<Eigen::Matrix2d> by_dot =
+            centre_information(truth, scene, formation, cam_from_target, target, tc_px);
+        auto info_of = [&](const Eigen::Vector3d& p) {
+          return by_dot[static_cast<size_t>(std::lround(p.y() / target.pitch_m)) * target.cols +
+                        static_cast<size_t>(std::lround(p.x() / target.pitch_m))];
+        };
         {
-          std::vector<Eigen::Vector2d> tc_px;
-          for (const vpImagePoint& p : tc) tc_px.emplace_back(p.get_u(), p.get_v());
-          const std::vector<Eigen::Matrix2d> by_dot =
-              centre_information(truth, scene, formation, cam_from_target, target, tc_px);
           std::vector<Eigen::Matrix2d> in_view_order;
-          for (const Eigen::Vector3d& p : iv.points)
-            in_view_order.push_back(
-                by_dot[static_cast<size_t>(std::lround(p.y() / target.pitch_m)) * target.cols +
-                       static_cast<size_t>(std::lround(p.x() / target.pitch_m))]);
+          for (const Eigen::Vector3d& p : iv.points) in_view_order.push_back(info_of(p));
           crb_poses.push_back(cam_from_target);
           crb_points.push_back(iv.points);
           crb_info.push_back(in_view_order);
@@ -712,7 +723,8 @@ int main(int argc, char** argv) {
         IntrinsicsView cvv;
         cvv.name = iv.name;
         label(cv_px, tc, target, cvv.points, cvv.pixels, cv_true);
-        for (size_t k = 0; k < cv_px.size(); ++k) lv.opencv_centres.add(cvv.pixels[k] - cv_true[k]);
+        for (size_t k = 0; k < cv_px.size(); ++k)
+          lv.opencv_centres.add(cvv.pixels[k] - cv_true[k], info_of(cvv.points[k]));
         cv_views.push_back(cvv);
         std::vector<cv::Point3f> o;
         std::vector<cv::Point2f> q;
@@ -744,8 +756,8 @@ int main(int argc, char** argv) {
                            std::sqrt(0.5 * (c(2, 2) + c(3, 3))), std::sqrt(c(4, 4))});
         for (size_t v = 0; v < ours_views.size(); ++v) {
           for (size_t k = 0; k < ours_true_px[v].size(); ++k) {
-            lv.ours_raw_centres.add(ours_views[v].pixels[k] - ours_true_px[v][k]);
-            lv.ours_centres.add(r.corrected_pixels[v][k] - ours_true_px[v][k]);
+            lv.ours_raw_centres.add(ours_views[v].pixels[k] - ours_true_px[v][k], crb_info[v][k]);
+            lv.ours_centres.add(r.corrected_pixels[v][k] - ours_true_px[v][k], crb_info[v][k]);
           }
         }
       } catch (const std::exception& e) {
