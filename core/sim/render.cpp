@@ -498,6 +498,53 @@ constexpr double kHermiteW[7] = {0.000548268855972, 0.030757123967586, 0.2401231
                                  0.457142857142857, 0.240123178605013, 0.030757123967586,
                                  0.000548268855972};
 
+// `obj` without blur (rect, box and reach as render computed them for it).
+SharpObject sharp_object(const camera::Intrinsicsd& cam, const PlanarObject& obj, const Rect& rect,
+                         const Box& box, double reach, const ImageFormation& formation) {
+  SharpObject so{std::make_unique<PlaneMap>(cam, obj.cam_from_object, 0.0), box, {}};
+  const PlaneMap& map = *so.map;
+  const double near = std::isfinite(reach) ? 1.5 * reach : 1e9;
+  if (const auto* t = std::get_if<DotTarget>(&obj.pattern)) {
+    so.shader = shader_function(DotShader{{map, rect, near, formation}, *t});
+  } else if (const auto* c = std::get_if<Checkerboard>(&obj.pattern)) {
+    so.shader = shader_function(CheckerShader{{map, rect, near, formation}, *c});
+  } else {
+    so.shader = shader_function(PatchShader{std::get<FlatPatch>(obj.pattern), map, rect, near});
+  }
+  return so;
+}
+
+// The blurred coverage of the last of `sharp`, composited over what lies below as
+// p·(1 − α) + α·c, is exact only where that is uniform across the blur. Where its blurred edge
+// meets an earlier object's (a card grazing a dot: the `partial` pixels inside an earlier
+// object's box) the blur must act on the sharp composite, as a lens does: there the pixel is the
+// composite of all of `sharp` without blur (each object's pixel footprint kept), averaged over
+// the blur's Gaussian of σ `sigma_px` by a 7×7 Gauss–Hermite rule.
+void blur_where_edges_meet(const std::vector<std::pair<int, int>>& partial,
+                           const std::vector<SharpObject>& sharp, double sigma_px, float background,
+                           Canvas& canvas) {
+  for (const auto& [u, v] : partial) {
+    bool below = false;
+    for (size_t j = 0; j + 1 < sharp.size() && !below; ++j) {
+      const Box& b = sharp[j].box;
+      below = u >= b.x0 && u <= b.x1 && v >= b.y0 && v <= b.y1;
+    }
+    if (!below) continue;
+    double value = 0.0;
+    for (int a = 0; a < 7; ++a)
+      for (int b = 0; b < 7; ++b) {
+        const double uu = u + sigma_px * kHermiteX[a], vv = v + sigma_px * kHermiteX[b];
+        double p = background;
+        for (const SharpObject& o : sharp) {
+          double alpha = 0, colour = 0;
+          if (o.shade(uu, vv, alpha, colour)) p = p * (1.0 - alpha) + alpha * colour;
+        }
+        value += kHermiteW[a] * kHermiteW[b] * p;
+      }
+    canvas.at(u, v) = static_cast<float>(value);
+  }
+}
+
 }  // namespace
 
 void ImageFormation::check() const {
@@ -546,7 +593,9 @@ vpImage<unsigned char> render(const camera::Intrinsicsd& cam, unsigned width, un
   }
   const float bg = static_cast<float>(formation.background);
   Canvas canvas{all, 0, {}};
-  std::vector<SharpObject> sharp;  // the objects painted so far, without blur
+  // With blur, the objects painted so far without it, for where their edges meet.
+  const bool blurred = formation.blur_sigma_px > 0.0;
+  std::vector<SharpObject> sharp;
   if (!all.empty()) {
     canvas.stride = all.x1 - all.x0 + 1;
     canvas.px.assign(static_cast<size_t>(canvas.stride) * (all.y1 - all.y0 + 1), bg);
@@ -560,50 +609,20 @@ vpImage<unsigned char> render(const camera::Intrinsicsd& cam, unsigned width, un
       // the blur's 5σ (reach[i] is |K|_F, at least √2 times the metres per pixel along any edge).
       const double near =
           std::isfinite(reach[i]) ? (1.5 + 3.6 * formation.blur_sigma_px) * reach[i] : 1e9;
-      // Where this object's edge is partial over an object painted before, record it (below).
+      // Where this object's blurred edge is partial over an object painted before, record it.
       std::vector<std::pair<int, int>> partial;
-      std::vector<std::pair<int, int>>* over = sharp.empty() ? nullptr : &partial;
-      auto sharp_map = std::make_unique<PlaneMap>(cam, obj.cam_from_object, 0.0);
-      const PlaneMap& m0 = *sharp_map;
-      const double near0 = std::isfinite(reach[i]) ? 1.5 * reach[i] : 1e9;
-      SharpObject so{std::move(sharp_map), boxes[i], {}};
+      std::vector<std::pair<int, int>>* over = blurred && !sharp.empty() ? &partial : nullptr;
       if (const auto* t = std::get_if<DotTarget>(&obj.pattern)) {
         paint(DotShader{{map, rect, near, formation}, *t}, map, boxes[i], near, canvas, over);
-        so.shader = shader_function(DotShader{{m0, rect, near0, formation}, *t});
       } else if (const auto* c = std::get_if<Checkerboard>(&obj.pattern)) {
         paint(CheckerShader{{map, rect, near, formation}, *c}, map, boxes[i], near, canvas, over);
-        so.shader = shader_function(CheckerShader{{m0, rect, near0, formation}, *c});
       } else {
-        const auto& p = std::get<FlatPatch>(obj.pattern);
-        paint(PatchShader{p, map, rect, near}, map, boxes[i], near, canvas, over);
-        so.shader = shader_function(PatchShader{p, m0, rect, near0});
+        paint(PatchShader{std::get<FlatPatch>(obj.pattern), map, rect, near}, map, boxes[i], near,
+              canvas, over);
       }
-      sharp.push_back(std::move(so));
-      // The blurred coverage composited over what lies below, p·(1 − α) + α·c, is exact only
-      // where that is uniform across the blur; where this object's blurred edge meets another's
-      // (a card grazing a dot) the blur must act on the sharp composite, as a lens does: there
-      // the pixel is the composite without blur (each object's pixel footprint kept) averaged
-      // over the blur's Gaussian by a 7×7 Gauss–Hermite rule.
-      const double sb = formation.blur_sigma_px;
-      for (const auto& [u, v] : partial) {
-        bool below = false;
-        for (size_t j = 0; j + 1 < sharp.size() && !below; ++j) {
-          const Box& b = sharp[j].box;
-          below = u >= b.x0 && u <= b.x1 && v >= b.y0 && v <= b.y1;
-        }
-        if (!below || !(sb > 0.0)) continue;
-        double value = 0.0;
-        for (int a = 0; a < 7; ++a)
-          for (int b = 0; b < 7; ++b) {
-            const double uu = u + sb * kHermiteX[a], vv = v + sb * kHermiteX[b];
-            double p = bg;
-            for (const SharpObject& o : sharp) {
-              double alpha = 0, colour = 0;
-              if (o.shade(uu, vv, alpha, colour)) p = p * (1.0 - alpha) + alpha * colour;
-            }
-            value += kHermiteW[a] * kHermiteW[b] * p;
-          }
-        canvas.at(u, v) = static_cast<float>(value);
+      if (blurred) {
+        sharp.push_back(sharp_object(cam, obj, rect, boxes[i], reach[i], formation));
+        blur_where_edges_meet(partial, sharp, formation.blur_sigma_px, bg, canvas);
       }
     }
   }

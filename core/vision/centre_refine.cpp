@@ -201,7 +201,8 @@ Eigen::Vector2d band_centre(const vpImage<unsigned char>& image, Eigen::Vector2d
 // noise but no position, count for little. The band's centroid weighs them all alike, and its
 // centres' noise is 1.2–1.3× the Cramér–Rao bound's σ, this fit's 1.02–1.05× (docs/vision.md
 // "Detection" step 3). The model is point-symmetric about c, as the dot's image is, so an error
-// of its size, σ or profile moves no centre. NaN if the fit is degenerate or leaves the band.
+// of its size, σ or profile moves no centre. NaN if the fit is degenerate, leaves the band or
+// does not converge in five steps.
 Eigen::Vector2d edge_fit_centre(const vpImage<unsigned char>& image, Eigen::Vector2d c,
                                 const Eigen::Matrix2d& moments_px2, double sigma_px,
                                 const Eigen::Vector3d& plane, const Eigen::Vector2d& c0,
@@ -236,9 +237,11 @@ Eigen::Vector2d edge_fit_centre(const vpImage<unsigned char>& image, Eigen::Vect
     c += step.head<2>();
     offset += step(2);
     if ((c - start).norm() > b || std::abs(offset) > b) return nan;
-    if (step.head<2>().norm() < 1e-4) break;
+    // Converged: the centre. Five steps without converging: not a minimum, the caller keeps the
+    // band's centroid.
+    if (step.head<2>().norm() < 1e-4) return c;
   }
-  return c;
+  return nan;
 }
 
 // The two moments of an erf edge w(d) = Q((d − e)/σ) about a step at d = 0, over |d| < D:

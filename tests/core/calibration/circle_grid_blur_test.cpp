@@ -100,9 +100,9 @@ TEST_CASE("circle grids: the edge blur is measured", "[circles][blur]") {
 // (b) Beyond the blur the fixed 1.5 px band holds, it cuts the edge's tails and biases the centres;
 // the band that follows the blur does not. Rendered without noise (the centres' error is then all
 // bias) and with 2 grey (the bias and the noise together). Measured (rms without noise, with
-// noise; px): at 1.0 px blur the fixed band 0.0091, 0.0107, the adaptive one (2.08 px, the centre
+// noise; px): at 1.0 px blur the fixed band 0.0091, 0.0106, the adaptive one (2.08 px, the centre
 // fitted to its edge profile) 0.0010, 0.0050; at 1.2 px 0.0132, 0.0149 against (2.47 px) 0.0012,
-// 0.0055; at 1.5 px 0.0206, 0.0216 against (3.06 px) 0.0015, 0.0063; mean errors of the adaptive
+// 0.0055; at 1.5 px 0.0207, 0.0218 against (3.06 px) 0.0015, 0.0062; mean errors of the adaptive
 // band below 2e-4 px. (Before the renderer blurred the pixel's footprint and before the fit, the
 // adaptive band gave 0.0035, 0.0067 at 1.0 px; the window's centroid then 0.0046, 0.0119 at 1.2 px,
 // its mean 5e-4 px up the illumination gradient.)
@@ -129,8 +129,8 @@ TEST_CASE("circle grids: the band follows the blur, unbiased where the fixed ban
 
 // (c) At the blur the fixed band was chosen for (0.6 px) the band is 1.5 px in every view, and the
 // centre fitted to the band's edge profile (edge_band_centre) is less noisy than the band's
-// centroid (a given band: refine_dot's own pass): measured 0.00396 against 0.00480 px rms with
-// noise (before the fit, 0.00470 against 0.00479).
+// centroid (a given band: refine_dot's own pass): measured 0.00399 against 0.00483 px rms with
+// noise (before the fit and the renderer's blur in the coverage, 0.00470 against 0.00479).
 TEST_CASE("circle grids at 0.6 px blur: the band as before, the fitted centre less noisy",
           "[circles][blur]") {
   const Run adaptive = run(0.6, 2.0, {}),
