@@ -42,6 +42,10 @@ omni::cli::Registrar reg{
                      "RANDOM: render and measure T2 and R29 this many times per rig (other "
                      "noise, the same calibration)")
           ->capture_default_str();
+      app.add_option("--points-per-test", a->study.points_per_test,
+                     "RANDOM: repeat each test beyond --repeats until it has this many points "
+                     "(T2 has 10 a run, R29 29; at most 100 repetitions; 0: --repeats only)")
+          ->capture_default_str();
       app.add_option("--calibration-repeats", a->study.calibration_repeats,
                      "RANDOM: render and calibrate the calibration runs this many times per rig "
                      "(other noise); repetition k is measured with calibration k mod this "

@@ -28,6 +28,8 @@ constexpr double kDeg = M_PI / 180.0;
 const char* const kTests[] = {"T2", "R29"};
 // Noise seeds of the measurement repetitions: rig seed + k · this (k ≥ 1), far from other rigs'.
 constexpr uint64_t kRepeatSeedStep = 1000003;
+// The most repetitions of one test per rig (StudyOptions::points_per_test).
+constexpr int kMaxRepeats = 100;
 
 // Quantile of χ²(k) (Wilson–Hilferty; within 1 % for k ≥ 10) at the standard normal quantile z.
 double chi2_quantile(double k, double z) {
@@ -126,6 +128,7 @@ class RandomStudy {
                    {"first_seed", opt_.first_seed},
                    {"calib_step_deg", opt_.calib_step_deg},
                    {"measure_repeats", opt_.measure_repeats},
+                   {"points_per_test", opt_.points_per_test},
                    {"calibration_repeats", opt_.calibration_repeats},
                    {"harmonic_bound_deg", opt_.harmonic_bound_deg},
                    {"max_point_sigma_mm", opt_.max_point_sigma_mm},
@@ -196,18 +199,26 @@ class RandomStudy {
                            {"inside_skipped", cal.inside_report.skipped.size()},
                            {"inside_association", cal.inside_report.association}};
 
-    // Each test rendered opt_.measure_repeats times (other image and reading noise, the same rig):
-    // repetition 0 with the rig's seed, repetition k with seed + k·kRepeatSeedStep, measured
-    // with calibration k mod calibration_repeats.
+    // Each test rendered opt_.measure_repeats times, and more until it has opt_.points_per_test
+    // frames with a true point (other image and reading noise, the same rig): repetition 0 with
+    // the rig's seed, repetition k with seed + k·kRepeatSeedStep, measured with calibration
+    // k mod calibration_repeats.
     std::map<std::string, std::vector<io::Sequence>> tests;
-    for (int k = 0; k < opt_.measure_repeats; ++k) {
-      const uint64_t noise_seed = seed + static_cast<uint64_t>(k) * kRepeatSeedStep;
-      const std::string rep_dir = k == 0 ? dir : dir + "/repeat-" + std::to_string(k);
-      for (const char* e : kTests) {
+    json repeats = json::object();
+    for (const char* e : kTests) {
+      size_t points = 0;
+      for (int k = 0; k < kMaxRepeats && (k < opt_.measure_repeats ||
+                                          points < static_cast<size_t>(opt_.points_per_test));
+           ++k) {
+        const uint64_t noise_seed = seed + static_cast<uint64_t>(k) * kRepeatSeedStep;
+        const std::string rep_dir = k == 0 ? dir : dir + "/repeat-" + std::to_string(k);
         tests[e].push_back(io::read_sequence(
             render_sequence(rig, e, noise_seed, opt_.calib_step_deg, rep_dir, opt_.threads, rep)));
+        for (const io::SequenceFrame& f : tests[e].back().frames) points += f.truth ? 1 : 0;
       }
+      repeats[e] = tests[e].size();
     }
+    (*out)["measure_repeats"] = repeats;
     json methods = json::object();
     for (const char* m : kMethods) {
       json j;

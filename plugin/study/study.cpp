@@ -283,6 +283,13 @@ void StudyOptions::check() const {
                           std::to_string(measure_repeats) + "], got " +
                           std::to_string(calibration_repeats));
   }
+  if (points_per_test < 0 || points_per_test > 10000) {
+    throw InvalidArgument("study: points_per_test must be in [0, 10000], got " +
+                          std::to_string(points_per_test));
+  }
+  if (points_per_test != 0 && experiment != "RANDOM") {
+    throw InvalidArgument("study: points_per_test is for RANDOM only (use --seeds)");
+  }
   if (measure_repeats != 1 && experiment != "RANDOM") {
     throw InvalidArgument("study: measure_repeats is for RANDOM only (use --seeds)");
   }

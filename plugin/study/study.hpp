@@ -37,6 +37,10 @@ struct StudyOptions {
   /// RANDOM: T2 and R29 rendered and measured this many times per rig (other image and reading
   /// noise, the same calibration), so each rig's NEES and coverage rest on enough points.
   int measure_repeats = 1;
+  /// RANDOM: each test is repeated beyond measure_repeats until it has this many frames with a
+  /// true point (at most 100 repetitions), so a short test (T2: 10 points a run) is judged on as
+  /// many points as a long one (R29: 29). 0: measure_repeats for every test.
+  int points_per_test = 0;
   /// RANDOM: the calibration runs rendered and calibrated this many times per rig (other noise);
   /// measurement repetition k uses calibration k mod calibration_repeats. With as many
   /// calibrations as repetitions every repetition is an independent run of the whole instrument,

@@ -187,3 +187,17 @@ TEST_CASE("the study's calibration repeats are checked against its measurement r
   o.calibration_repeats = 0;
   CHECK_THROWS_AS(o.check(), omni::InvalidArgument);
 }
+
+TEST_CASE("the study's points per test are for random rigs and bounded", "[study][options]") {
+  omni::study::StudyOptions o;
+  o.experiment = "RANDOM";
+  o.points_per_test = 290;
+  CHECK_NOTHROW(o.check());
+  o.points_per_test = -1;
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("points_per_test"));
+  o.points_per_test = 10001;
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("points_per_test"));
+  o.points_per_test = 290;
+  o.experiment = "T2";  // one rig's experiment is repeated with --seeds
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("points_per_test is for RANDOM only"));
+}
