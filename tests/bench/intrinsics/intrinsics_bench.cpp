@@ -82,6 +82,7 @@
 #include "core/vision/circle_grid.hpp"
 #include "core/vision/visp_camera.hpp"
 #include "tests/bench/bench_main.hpp"
+#include "tests/bench/intrinsics/cramer_rao.hpp"
 #include "tests/core/calibration/testkit/rendered_boards.hpp"
 
 using namespace omni;
@@ -231,97 +232,6 @@ void label(const std::vector<Eigen::Vector2d>& found, const std::vector<vpImageP
     pixels.push_back(found[k]);
     true_px.push_back(truth_px[best[k]]);
   }
-}
-
-// The Fisher information (2×2, 1/px²) of each circle's image position in one view, as an unbiased
-// estimator at the Cramér–Rao bound would see it: Σ g gᵀ / σ² over the circle's pixels, g the
-// rendered image's derivative with respect to the circle's image position and σ² the rendering's
-// noise plus the 8-bit rounding (1/12 grey²). g is taken from two renders without noise at
-// u0 ± δ (and v0 ± δ): moving the principal point moves every projected point by the same
-// pixels, the illumination staying put, which is what moving the circle does. (A central
-// difference across neighbouring pixels instead widens the blurred edge by the pixel pair and
-// underestimates Σ g² by 25 % at 0.6 px of blur.) A pixel belongs to the circle whose true
-// centre image is nearest, within its rim's reach plus 4 px (so that neither a neighbour's edge
-// nor the board's enters). Only the position is estimated (the circle's size, contrast and the
-// background taken as known): the bound is the lowest any centre estimator can reach, optimistic
-// if anything.
-std::vector<Eigen::Matrix2d> centre_information(const camera::Intrinsicsd& cam,
-                                                const std::vector<sim::PlanarObject>& scene,
-                                                const sim::ImageFormation& formation,
-                                                const Rigid3d& cam_from_target,
-                                                const DotTarget& target,
-                                                const std::vector<Eigen::Vector2d>& true_px) {
-  const double var = formation.noise_sigma_grey * formation.noise_sigma_grey + 1.0 / 12.0;
-  sim::ImageFormation clean = formation;
-  clean.noise_sigma_grey = 0;
-  constexpr double kShiftPx = 0.1;
-  auto shifted = [&](double du, double dv) {
-    camera::Intrinsicsd c = cam;
-    c.u0 += du;
-    c.v0 += dv;
-    return sim::render(c, kWidth, kHeight, scene, clean, 0);
-  };
-  const auto u_plus = shifted(kShiftPx, 0), u_minus = shifted(-kShiftPx, 0);
-  const auto v_plus = shifted(0, kShiftPx), v_minus = shifted(0, -kShiftPx);
-  std::vector<double> reach(true_px.size(), 0);
-  for (size_t k = 0; k < true_px.size(); ++k) {
-    const Eigen::Vector3d c =
-        target.dot_in_target(static_cast<int>(k) / target.cols, static_cast<int>(k) % target.cols);
-    for (int a = 0; a < 16; ++a) {
-      const double t = 2 * M_PI * a / 16;
-      const Eigen::Vector3d rim =
-          c + 0.5 * target.dot_diameter_m * Eigen::Vector3d(std::cos(t), std::sin(t), 0);
-      reach[k] = std::max(
-          reach[k], (cam.project(Eigen::Vector3d(cam_from_target * rim)) - true_px[k]).norm());
-    }
-    reach[k] += 4;
-  }
-  std::vector<Eigen::Matrix2d> info(true_px.size(), Eigen::Matrix2d::Zero());
-  for (unsigned v = 0; v < kHeight; ++v)
-    for (unsigned u = 0; u < kWidth; ++u) {
-      const Eigen::Vector2d g((static_cast<double>(u_plus[v][u]) - u_minus[v][u]) / (2 * kShiftPx),
-                              (static_cast<double>(v_plus[v][u]) - v_minus[v][u]) / (2 * kShiftPx));
-      if (g.squaredNorm() == 0) continue;
-      size_t best = 0;
-      double best_d = 1e30;
-      for (size_t k = 0; k < true_px.size(); ++k) {
-        const double d = (true_px[k] - Eigen::Vector2d(u, v)).norm();
-        if (d < best_d) {
-          best_d = d;
-          best = k;
-        }
-      }
-      if (best_d <= reach[best]) info[best] += g * g.transpose() / var;
-    }
-  return info;
-}
-
-// The Cramér–Rao bound of (px, py, u0, v0, kud): the 5×5 block of the inverse of Σ Jᵀ F J over
-// every centre of every view, J the projection's Jacobian at the truth (intrinsics and each
-// view's pose, a rotation and a translation about the camera frame) and F the centre's Fisher
-// information (centre_information). The covariance of the best unbiased calibration from these
-// images' centres.
-Eigen::Matrix<double, 5, 5> crb_intrinsics(const camera::Intrinsicsd& cam,
-                                           const std::vector<Rigid3d>& poses,
-                                           const std::vector<std::vector<Eigen::Vector3d>>& points,
-                                           const std::vector<std::vector<Eigen::Matrix2d>>& info) {
-  const int n = 5 + 6 * static_cast<int>(poses.size());
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);
-  for (size_t v = 0; v < poses.size(); ++v) {
-    for (size_t k = 0; k < points[v].size(); ++k) {
-      const Eigen::Vector3d pc = poses[v] * points[v][k];
-      Eigen::Matrix<double, 2, 3> d_p;
-      cam.project(pc, &d_p);
-      Eigen::Matrix3d skew;
-      skew << 0, -pc.z(), pc.y(), pc.z(), 0, -pc.x(), -pc.y(), pc.x(), 0;
-      Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2, n);
-      j.leftCols<5>() = cam.project_jacobian_parameters(pc);
-      j.block<2, 3>(0, 5 + 6 * static_cast<int>(v)) = -d_p * skew;
-      j.block<2, 3>(0, 8 + 6 * static_cast<int>(v)) = d_p;
-      normal += j.transpose() * info[v][k] * j;
-    }
-  }
-  return normal.inverse().topLeftCorner<5, 5>();
 }
 
 void put(nlohmann::json& j, const std::string& suffix, const Level& l) {
@@ -705,8 +615,8 @@ int main(int argc, char** argv) {
         ours_views.push_back(iv);
         std::vector<Eigen::Vector2d> tc_px;
         for (const vpImagePoint& p : tc) tc_px.emplace_back(p.get_u(), p.get_v());
-        const std::vector<Eigen::Matrix2d> by_dot =
-            centre_information(truth, scene, formation, cam_from_target, target, tc_px);
+        const std::vector<Eigen::Matrix2d> by_dot = bench::centre_information(
+            truth, kWidth, kHeight, scene, formation, cam_from_target, target, tc_px);
         auto info_of = [&](const Eigen::Vector3d& p) {
           return by_dot[static_cast<size_t>(std::lround(p.y() / target.pitch_m)) * target.cols +
                         static_cast<size_t>(std::lround(p.x() / target.pitch_m))];
@@ -830,7 +740,7 @@ int main(int argc, char** argv) {
       exact.ok ? lv.exact.add(errors(exact, truth)) : void(++lv.exact.failed);
       {
         const Eigen::Matrix<double, 5, 5> c =
-            crb_intrinsics(truth, crb_poses, crb_points, crb_info);
+            bench::crb_intrinsics(truth, crb_poses, crb_points, crb_info);
         lv.crb.add({std::sqrt(0.5 * (c(0, 0) + c(1, 1))), std::sqrt(0.5 * (c(2, 2) + c(3, 3))),
                     std::sqrt(c(4, 4))});
       }
