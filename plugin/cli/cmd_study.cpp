@@ -51,6 +51,10 @@ omni::cli::Registrar reg{
                      "(other noise); repetition k is measured with calibration k mod this "
                      "(at most --repeats)")
           ->capture_default_str();
+      app.add_option("--checkpoint", a->study.checkpoint_dir,
+                     "RANDOM: write each finished rig into this folder and read the rigs found "
+                     "there instead of running them again (resumes an interrupted study; the "
+                     "settings must match)");
       app.add_option("--json", a->json_path, "write the result as JSON");
       app.add_option("--repeatability-deg", a->study.repeatability_deg,
                      "override the encoder repeatability sigma [deg] of every bundle (printed "

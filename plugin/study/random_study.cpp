@@ -8,9 +8,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "core/common/error.hpp"
+#include "core/io/atomic_file.hpp"
 #include "core/io/sequence.hpp"
 #include "core/measure/sequence_measurement.hpp"
 #include "core/sim/experiment_plan.hpp"
@@ -30,6 +32,7 @@ const char* const kTests[] = {"T2", "R29"};
 constexpr uint64_t kRepeatSeedStep = 1000003;
 // The most repetitions of one test per rig (StudyOptions::points_per_test).
 constexpr int kMaxRepeats = 100;
+constexpr const char* kCheckpointFormat = "omnimeter.study-rig";
 
 // Quantile of χ²(k) (Wilson–Hilferty; within 1 % for k ≥ 10) at the standard normal quantile z.
 double chi2_quantile(double k, double z) {
@@ -108,20 +111,39 @@ class RandomStudy {
 
   json run() {
     json per_rig = json::array();
+    int resumed = 0;
+    if (!opt_.checkpoint_dir.empty()) fs::create_directories(opt_.checkpoint_dir);
     for (int s = 0; s < opt_.seeds; ++s) {
       const uint64_t seed = opt_.first_seed + static_cast<uint64_t>(s);
-      const std::string dir = work_.path() + "/rig-" + std::to_string(seed);
       json r = {{"rig_seed", seed}};
-      try {
-        run_rig(seed, s, dir, &r);
-      } catch (const Error& e) {
-        r["error"] = e.what();  // the rig could not be drawn or rendered: no method ran
+      std::map<std::string, MethodScore> pooled;  // "method/test": this rig's points
+      const std::string checkpoint =
+          opt_.checkpoint_dir.empty()
+              ? ""
+              : opt_.checkpoint_dir + "/rig-" + std::to_string(seed) + ".json";
+      if (!checkpoint.empty() && fs::exists(checkpoint)) {
+        report("read " + checkpoint, s);
+        read_checkpoint(checkpoint, seed, &r, &pooled);
+        ++resumed;
+      } else {
+        const std::string dir = work_.path() + "/rig-" + std::to_string(seed);
+        bool failed = false;
+        try {
+          run_rig(seed, s, dir, &r, &pooled);
+        } catch (const Error& e) {
+          r["error"] = e.what();  // the rig could not be drawn or rendered: no method ran
+          failed = true;
+        }
+        if (!opt_.keep_images) {
+          std::error_code ec;
+          fs::remove_all(dir, ec);
+        }
+        // A rig that failed is not kept, so a resumed study tries it again.
+        if (!checkpoint.empty() && !failed) write_checkpoint(checkpoint, r, pooled);
       }
+      tally(r);
+      for (const auto& [key, score] : pooled) append_score(score, &all_[key]);
       per_rig.push_back(r);
-      if (!opt_.keep_images) {
-        std::error_code ec;
-        fs::remove_all(dir, ec);
-      }
     }
     json result = {{"experiment", "RANDOM"},
                    {"rigs", opt_.seeds},
@@ -129,6 +151,7 @@ class RandomStudy {
                    {"calib_step_deg", opt_.calib_step_deg},
                    {"measure_repeats", opt_.measure_repeats},
                    {"points_per_test", opt_.points_per_test},
+                   {"rigs_read_from_checkpoint", resumed},
                    {"calibration_repeats", opt_.calibration_repeats},
                    {"harmonic_bound_deg", opt_.harmonic_bound_deg},
                    {"max_point_sigma_mm", opt_.max_point_sigma_mm},
@@ -169,7 +192,89 @@ class RandomStudy {
     if (opt_.progress) opt_.progress(what, s, opt_.seeds);
   }
 
-  void run_rig(uint64_t seed, int s, const std::string& dir, json* out) {
+  // The settings a rig's result depends on (the checkpoint's "settings"; not the thread count,
+  // which changes no result).
+  json settings() const {
+    return {{"calib_step_deg", opt_.calib_step_deg},
+            {"measure_repeats", opt_.measure_repeats},
+            {"points_per_test", opt_.points_per_test},
+            {"calibration_repeats", opt_.calibration_repeats},
+            {"harmonic_bound_deg", opt_.harmonic_bound_deg},
+            {"max_point_sigma_mm", opt_.max_point_sigma_mm},
+            {"repeatability_override_deg",
+             opt_.repeatability_deg >= 0 ? json(opt_.repeatability_deg) : json(nullptr)}};
+  }
+
+  void write_checkpoint(const std::string& path, const json& r,
+                        const std::map<std::string, MethodScore>& pooled) const {
+    json p = json::object();
+    for (const auto& [key, score] : pooled) p[key] = score_to_json(score);
+    const json doc = {{"format", kCheckpointFormat},
+                      {"version", 1},
+                      {"settings", settings()},
+                      {"rig", r},
+                      {"pooled", p}};
+    io::write_file_atomic(path, doc.dump() + "\n");
+  }
+
+  // Reads a rig written by write_checkpoint; its settings must be this study's.
+  void read_checkpoint(const std::string& path, uint64_t seed, json* r,
+                       std::map<std::string, MethodScore>* pooled) const {
+    std::ifstream in(path);
+    json doc;
+    try {
+      doc = json::parse(in);
+    } catch (const json::exception& e) {
+      throw FormatError(path, "", std::string("not a study checkpoint: ") + e.what());
+    }
+    if (!doc.is_object() || doc.value("format", "") != kCheckpointFormat ||
+        doc.value("version", 0) != 1) {
+      throw FormatError(path, "format",
+                        std::string("expected \"") + kCheckpointFormat + "\" version 1");
+    }
+    const json mine = settings();
+    for (const auto& [key, value] : mine.items()) {
+      if (!doc["settings"].contains(key) || doc["settings"][key] != value) {
+        throw FormatError(path, "settings." + key,
+                          "written by a study run with " +
+                              (doc["settings"].contains(key) ? doc["settings"][key].dump()
+                                                             : std::string("none")) +
+                              ", this run has " + value.dump() +
+                              ": give another --checkpoint folder, or remove the file");
+      }
+    }
+    if (!doc.contains("rig") || !doc["rig"].is_object() ||
+        doc["rig"].value("rig_seed", uint64_t{0}) != seed) {
+      throw FormatError(path, "rig.rig_seed", "expected " + std::to_string(seed));
+    }
+    if (!doc.contains("pooled") || !doc["pooled"].is_object()) {
+      throw FormatError(path, "pooled", "expected an object");
+    }
+    *r = doc["rig"];
+    for (const auto& [key, value] : doc["pooled"].items()) {
+      (*pooled)[key] = score_from_json(value, path, "pooled." + key);
+    }
+  }
+
+  // Adds one rig's verdicts (its "methods") to the study's counts per method.
+  void tally(const json& r) {
+    if (!r.contains("methods")) return;  // the rig failed before any method ran
+    for (const auto& [m, j] : r["methods"].items()) {
+      Totals& t = totals_[m];
+      if (j.value("refused", false)) {
+        ++t.refused;
+        continue;
+      }
+      ++t.accepted;
+      t.silent += j.value("silent_failures", 0);
+      t.consistent_both += j.value("consistent_on_both", false) ? 1 : 0;
+      t.consistent_shared_both += j.value("consistent_shared_on_both", false) ? 1 : 0;
+      t.within_both += j.value("within_bounds_on_both", false) ? 1 : 0;
+    }
+  }
+
+  void run_rig(uint64_t seed, int s, const std::string& dir, json* out,
+               std::map<std::string, MethodScore>* pooled) {
     report("draw rig", s);
     const sim::Rig rig = sim::random_rig(seed);
     fs::create_directories(dir);
@@ -237,7 +342,6 @@ class RandomStudy {
       if (refused > 0) {
         j = {{"refused", true}, {"reason", reason}};
         if (cals.size() > 1) j["calibrations_refused"] = refused;
-        ++totals_[m].refused;
         methods[m] = j;
         continue;
       }
@@ -273,7 +377,7 @@ class RandomStudy {
           const std::vector<MeasuredRow> rows = measure_sequence(calibration, seq.dir, mo);
           score_sequence(e, seq, rows, &one);
           score_sequence(e, seq, rows, &groups[k % cals.size()], &calibration);
-          score_sequence(e, seq, rows, &all_[std::string(m) + "/" + e]);
+          score_sequence(e, seq, rows, &(*pooled)[std::string(m) + "/" + e]);
         }
         j[e] = method_json(one, true, false);
         j[e]["nees_consistent_99"] = consistent(one);
@@ -316,11 +420,6 @@ class RandomStudy {
       j["consistent_on_both"] = consistent_both;
       j["consistent_shared_on_both"] = consistent_shared_both;
       j["within_bounds_on_both"] = within_both;
-      ++totals_[m].accepted;
-      totals_[m].silent += silent;
-      totals_[m].consistent_both += consistent_both ? 1 : 0;
-      totals_[m].consistent_shared_both += consistent_shared_both ? 1 : 0;
-      totals_[m].within_both += within_both ? 1 : 0;
       methods[m] = j;
     }
     (*out)["methods"] = methods;

@@ -1,5 +1,6 @@
 #include "plugin/study/scoring.hpp"
 
+#include "core/common/error.hpp"
 #include "core/measure/point_measurement.hpp"
 #include "core/measure/point_score.hpp"
 
@@ -233,6 +234,88 @@ double nees_mean_sigma_shared(const std::vector<MethodScore>& groups,
 
 double nees_mean_sigma_shared(const MethodScore& m, const Calibration::Covariance& s) {
   return shared_spread(m.calibration_jacobians.size(), shared_cross_terms(m, s));
+}
+
+void append_score(const MethodScore& from, MethodScore* to) {
+  auto add = [](const std::vector<double>& a, std::vector<double>* b) {
+    b->insert(b->end(), a.begin(), a.end());
+  };
+  add(from.distance.errors_m, &to->distance.errors_m);
+  add(from.xyz.errors_m, &to->xyz.errors_m);
+  add(from.nees.nees, &to->nees.nees);
+  add(from.nees.predicted_m2, &to->nees.predicted_m2);
+  add(from.nees.error_m2, &to->nees.error_m2);
+  add(from.lengths_m, &to->lengths_m);
+  add(from.dl_m, &to->dl_m);
+  to->silent_failures += from.silent_failures;
+  to->over_5_sigma += from.over_5_sigma;
+  to->over_1_mm += from.over_1_mm;
+  to->failed_frames += from.failed_frames;
+  to->calibration_jacobians.insert(to->calibration_jacobians.end(),
+                                   from.calibration_jacobians.begin(),
+                                   from.calibration_jacobians.end());
+  to->point_covariances.insert(to->point_covariances.end(), from.point_covariances.begin(),
+                               from.point_covariances.end());
+}
+
+namespace {
+
+// The arrays of a MethodScore by their JSON names.
+template <class Score, class F>
+void for_each_array(Score& m, F f) {
+  f("distance_errors_m", m.distance.errors_m);
+  f("xyz_errors_m", m.xyz.errors_m);
+  f("nees", m.nees.nees);
+  f("predicted_m2", m.nees.predicted_m2);
+  f("error_m2", m.nees.error_m2);
+  f("lengths_m", m.lengths_m);
+  f("dl_m", m.dl_m);
+}
+
+template <class Score, class F>
+void for_each_count(Score& m, F f) {
+  f("silent_failures", m.silent_failures);
+  f("over_5_sigma", m.over_5_sigma);
+  f("over_1_mm", m.over_1_mm);
+  f("failed_frames", m.failed_frames);
+}
+
+}  // namespace
+
+nlohmann::json score_to_json(const MethodScore& m) {
+  nlohmann::json j = nlohmann::json::object();
+  for_each_array(m, [&](const char* name, const std::vector<double>& v) {
+    nlohmann::json a = nlohmann::json::array();
+    for (double x : v) a.push_back(std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr));
+    j[name] = a;
+  });
+  for_each_count(m, [&](const char* name, int n) { j[name] = n; });
+  return j;
+}
+
+MethodScore score_from_json(const nlohmann::json& j, const std::string& file,
+                            const std::string& field) {
+  MethodScore m;
+  if (!j.is_object()) throw FormatError(file, field, "expected an object");
+  for_each_array(m, [&](const char* name, std::vector<double>& v) {
+    const std::string where = field + "." + name;
+    if (!j.contains(name) || !j[name].is_array())
+      throw FormatError(file, where, "expected an array");
+    for (size_t i = 0; i < j[name].size(); ++i) {
+      const nlohmann::json& x = j[name][i];
+      if (!x.is_number() && !x.is_null()) {
+        throw FormatError(file, where + "[" + std::to_string(i) + "]", "expected a number");
+      }
+      v.push_back(x.is_null() ? std::nan("") : x.get<double>());
+    }
+  });
+  for_each_count(m, [&](const char* name, int& n) {
+    if (!j.contains(name) || !j[name].is_number_integer()) {
+      throw FormatError(file, field + "." + name, "expected an integer");
+    }
+    n = j[name].get<int>();
+  });
+  return m;
 }
 
 nlohmann::json method_json(const MethodScore& m, bool with_uncertainty, bool v7) {

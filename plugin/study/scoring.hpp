@@ -70,6 +70,17 @@ struct MethodScore {
   std::vector<Eigen::Matrix3d> point_covariances;
 };
 
+/// Appends `from`'s points, distances and counts to `to` (in that order, so pooling rig by rig
+/// gives the same numbers as scoring every rig into one MethodScore).
+void append_score(const MethodScore& from, MethodScore* to);
+
+/// A MethodScore's pooled part (errors, NEES, counts; not the calibration Jacobians) as JSON,
+/// every number written so that it reads back to the same double, and back. score_from_json
+/// throws FormatError naming `file` and the field for a missing or non-numeric value.
+nlohmann::json score_to_json(const MethodScore& m);
+MethodScore score_from_json(const nlohmann::json& j, const std::string& file,
+                            const std::string& field);
+
 /// The standard deviation of the NEES mean of `m`'s points were their Σ_p honest, when they all
 /// come from one calibration of covariance S (docs/accuracy.md "Random rigs"): the points' errors
 /// e_i = J_i·δ + ε_i share δ ~ N(0, S), so Var(mean) = (6n + 2 Σ_{i≠j} tr(M_i S M_j S)) / n² with

@@ -287,6 +287,9 @@ void StudyOptions::check() const {
     throw InvalidArgument("study: points_per_test must be in [0, 10000], got " +
                           std::to_string(points_per_test));
   }
+  if (!checkpoint_dir.empty() && experiment != "RANDOM") {
+    throw InvalidArgument("study: a checkpoint folder is for RANDOM only");
+  }
   if (points_per_test != 0 && experiment != "RANDOM") {
     throw InvalidArgument("study: points_per_test is for RANDOM only (use --seeds)");
   }

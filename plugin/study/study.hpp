@@ -47,6 +47,11 @@ struct StudyOptions {
   /// so a rig's NEES judges Σ_p including its calibration part, which one calibration shared by
   /// every point cannot (docs/accuracy.md "Random rigs"). At most measure_repeats.
   int calibration_repeats = 1;
+  /// RANDOM: a folder where each finished rig is written (rig-SEED.json, atomically); a rig
+  /// found there is read instead of run again, so an interrupted study resumes where it stopped
+  /// and ends with the result of an uninterrupted one. Its settings must be this study's (else
+  /// FormatError naming the file and the setting). "" = none.
+  std::string checkpoint_dir;
   /// Override of the encoder repeatability σ [deg] given to every bundle (< 0: none, the
   /// calibration's own); `omnimeter study` prints it when used.
   double repeatability_deg = -1;

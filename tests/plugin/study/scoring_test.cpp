@@ -201,3 +201,75 @@ TEST_CASE("the study's points per test are for random rigs and bounded", "[study
   o.experiment = "T2";  // one rig's experiment is repeated with --seeds
   CHECK_THROWS_WITH(o.check(), Catch::Contains("points_per_test is for RANDOM only"));
 }
+
+namespace {
+
+// A score of n random points and distances (errors of a few tenths of a mm, Σ_p of (0.05 mm)²),
+// with some counts.
+omni::study::MethodScore random_score(std::mt19937_64* rng, int n) {
+  std::normal_distribution<double> z(0, 1);
+  omni::study::MethodScore m;
+  for (int i = 0; i < n; ++i) {
+    m.distance.add(1e-4 * z(*rng));
+    m.xyz.add(1e-4 * z(*rng));
+    m.nees.add(Eigen::Vector3d(z(*rng), z(*rng), z(*rng)) * 5e-5,
+               Eigen::Matrix3d::Identity() * 2.5e-9 * (1 + 0.1 * i));
+  }
+  m.silent_failures = n % 3;
+  m.over_5_sigma = n % 2;
+  m.over_1_mm = n % 5;
+  m.failed_frames = n % 7;
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("a score pooled rig by rig is the score of all its points, also through JSON",
+          "[study][checkpoint]") {
+  std::mt19937_64 rng(11);
+  const omni::study::MethodScore a = random_score(&rng, 17), b = random_score(&rng, 29);
+  omni::study::MethodScore pooled, through_json;
+  omni::study::append_score(a, &pooled);
+  omni::study::append_score(b, &pooled);
+  for (const auto* m : {&a, &b}) {
+    // As a checkpoint file holds it: dumped to text and parsed again.
+    const nlohmann::json j = nlohmann::json::parse(omni::study::score_to_json(*m).dump());
+    omni::study::append_score(omni::study::score_from_json(j, "rig-1.json", "pooled.x/T2"),
+                              &through_json);
+  }
+  REQUIRE(pooled.nees.size() == 46);
+  CHECK(pooled.silent_failures == a.silent_failures + b.silent_failures);
+  // Bit for bit: the resumed study's pooled figures are the uninterrupted one's.
+  CHECK(through_json.distance.errors_m == pooled.distance.errors_m);
+  CHECK(through_json.xyz.errors_m == pooled.xyz.errors_m);
+  CHECK(through_json.nees.nees == pooled.nees.nees);
+  CHECK(through_json.nees.predicted_m2 == pooled.nees.predicted_m2);
+  CHECK(through_json.nees.error_m2 == pooled.nees.error_m2);
+  CHECK(through_json.nees.mean() == pooled.nees.mean());
+  CHECK(through_json.failed_frames == pooled.failed_frames);
+  CHECK(through_json.over_1_mm == pooled.over_1_mm);
+}
+
+TEST_CASE("a damaged score in a checkpoint is refused naming the file and the field",
+          "[study][checkpoint]") {
+  std::mt19937_64 rng(12);
+  nlohmann::json j = omni::study::score_to_json(random_score(&rng, 3));
+  j["nees"][1] = "x";
+  CHECK_THROWS_WITH(omni::study::score_from_json(j, "rig-4.json", "pooled.bundle/T2"),
+                    Catch::Contains("rig-4.json") && Catch::Contains("pooled.bundle/T2.nees[1]"));
+  j = omni::study::score_to_json(random_score(&rng, 3));
+  j.erase("failed_frames");
+  CHECK_THROWS_AS(omni::study::score_from_json(j, "rig-4.json", "pooled.bundle/T2"),
+                  omni::FormatError);
+  CHECK_THROWS_WITH(omni::study::score_from_json(j, "rig-4.json", "pooled.bundle/T2"),
+                    Catch::Contains("failed_frames"));
+}
+
+TEST_CASE("the study's checkpoint folder is for random rigs", "[study][options]") {
+  omni::study::StudyOptions o;
+  o.experiment = "RANDOM";
+  o.checkpoint_dir = "ck";
+  CHECK_NOTHROW(o.check());
+  o.experiment = "T2";
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("checkpoint"));
+}
