@@ -174,4 +174,24 @@ PY
 expect 2 "bad-target.json" "sim_target" "no-such-target" -- \
   "$omni" track --session "$work/bad-target.json" --mode live --duration 1
 
+# The random study's checkpoint: a rig found there is read, not run (the run ends at once with
+# its verdict); one written under other settings, or damaged, is refused naming file and field.
+mkdir -p "$work/ck"
+settings='"settings":{"calib_step_deg":2,"measure_repeats":1,"points_per_test":0,'
+settings+='"calibration_repeats":1,"harmonic_bound_deg":0.03,"max_point_sigma_mm":0.2,'
+settings+='"repeatability_override_deg":null}'
+echo '{"format":"omnimeter.study-rig","version":1,'"$settings"',"rig":{"rig_seed":12,
+ "methods":{"bundle":{"refused":true,"reason":"the normal matrix is near singular"}}},
+ "pooled":{}}' > "$work/ck/rig-12.json"
+expect 0 "refused: the normal matrix is near singular" -- \
+  "$omni" study RANDOM --rigs 1 --first-seed 12 --checkpoint "$work/ck" --json "$work/ck.json"
+python3 -c "import json,sys; j=json.load(open(sys.argv[1])); \
+  assert j['rigs_read_from_checkpoint'] == 1 and j['methods']['bundle']['refused'] == 1, j" \
+  "$work/ck.json" || fail "the checkpoint's rig was not counted"
+expect 2 "rig-12.json" "settings.measure_repeats" "this run has 2" -- \
+  "$omni" study RANDOM --rigs 1 --first-seed 12 --repeats 2 --checkpoint "$work/ck"
+echo '{"format":' > "$work/ck/rig-12.json"
+expect 2 "rig-12.json" "not a study checkpoint" -- \
+  "$omni" study RANDOM --rigs 1 --first-seed 12 --checkpoint "$work/ck"
+
 echo "bad input: all checks passed"
