@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "core/calibration/normal_equations.hpp"
@@ -168,16 +169,31 @@ void BundleProblem::add_pixel_block(PointSet* set, ceres::CostFunction* cost,
   blocks.push_back({set, cost, std::move(params), prior});
 }
 
-void BundleProblem::add_corrections(std::vector<std::array<double, 2>>* corr,
-                                    const BundleOptions& options, int data_set,
-                                    const std::vector<std::string>& names) {
+void BundleProblem::reserve_corrections(size_t n) {
+  if (!corrections.empty()) {
+    throw InvalidArgument("bundle: corrections must be reserved before the first is added");
+  }
+  corrections.reserve(n);
+}
+
+CorrectionSpan BundleProblem::add_corrections(size_t n, const BundleOptions& options, int data_set,
+                                              const std::vector<std::string>& names) {
+  if (corrections.empty() && corrections.capacity() < n) corrections.reserve(n);
+  if (corrections.size() + n > corrections.capacity()) {
+    // Growing would move the blocks Ceres already holds.
+    throw InvalidArgument("bundle: " + std::to_string(corrections.size() + n) +
+                          " corrections, room reserved for " +
+                          std::to_string(corrections.capacity()));
+  }
+  const size_t first = corrections.size();
+  corrections.resize(first + n, {0.0, 0.0});
   const bool use_corr = options.pan_repeatability_rad > 0 && options.tilt_repeatability_rad > 0;
   if (use_corr) {
     prior.inv_sigma_pan = 1.0 / options.pan_repeatability_rad;
     prior.inv_sigma_tilt = 1.0 / options.tilt_repeatability_rad;
   }
-  for (size_t i = 0; i < corr->size(); ++i) {
-    auto& c = (*corr)[i];
+  for (size_t i = 0; i < n; ++i) {
+    auto& c = corrections[first + i];
     problem.AddParameterBlock(c.data(), 2);
     if (use_corr) {
       prior_of[c.data()] = static_cast<int>(priors.size());
@@ -193,6 +209,7 @@ void BundleProblem::add_corrections(std::vector<std::array<double, 2>>* corr,
       problem.SetParameterBlockConstant(c.data());
     }
   }
+  return {corrections.data() + first, n};
 }
 
 void BundleProblem::name_pose(const double* block, const std::string& name,
@@ -238,11 +255,32 @@ ceres::Solver::Options solver_options(BundleProblem* bp, const BundleOptions& op
   so.logging_type = ceres::SILENT;
   if (!bp->eliminate.empty()) {
     so.linear_solver_type = ceres::DENSE_SCHUR;
+    // Ceres keeps the blocks of one group in address order, and the elimination sums in the
+    // order of its blocks. The corrections (group 0, eliminated) are one array, so their
+    // addresses are the order they were added in; every other block is a group of its own,
+    // numbered in the order the residuals first use it. The sums then follow the data, not the
+    // heap's layout, so a calibration is the same bit for bit whatever the process ran before.
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    std::vector<double*> all;
+    std::set<const double*> seen;
+    for (double* p : bp->eliminate) {
+      ordering->AddElementToGroup(p, 0);
+      seen.insert(p);
+    }
+    int group = 1;
+    std::vector<ceres::ResidualBlockId> residuals;
+    bp->problem.GetResidualBlocks(&residuals);  // in the order they were added
+    std::vector<double*> params;
+    for (const ceres::ResidualBlockId r : residuals) {
+      bp->problem.GetParameterBlocksForResidualBlock(r, &params);
+      for (double* p : params) {
+        if (seen.insert(p).second) ordering->AddElementToGroup(p, group++);
+      }
+    }
+    std::vector<double*> all;  // blocks in no residual, if any (address order: no sums)
     bp->problem.GetParameterBlocks(&all);
-    for (double* p : all) ordering->AddElementToGroup(p, 1);
-    for (double* p : bp->eliminate) ordering->AddElementToGroup(p, 0);
+    for (double* p : all) {
+      if (seen.insert(p).second) ordering->AddElementToGroup(p, group++);
+    }
     so.linear_solver_ordering = ordering;
   } else {
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
@@ -678,9 +716,8 @@ double restart_shift_sigma(BundleProblem* bp, const BundleOptions& options,
 
 }  // namespace
 
-void finish_calibration(BundleProblem* bp, const std::vector<std::array<double, 2>>& corrections,
-                        const BundleOptions& options, const char* method, Calibration* out,
-                        BundleReport* report) {
+void finish_calibration(BundleProblem* bp, const BundleOptions& options, const char* method,
+                        Calibration* out, BundleReport* report) {
   const NormalSummary ns = summarise_normal_equations(*bp, options.num_threads);
   const WeakDirection weak = weakest_direction(ns);
   out->model = bp->model.model();
@@ -714,7 +751,7 @@ void finish_calibration(BundleProblem* bp, const std::vector<std::array<double, 
   }
   if (report) {
     report->view_corrections_rad.clear();
-    for (const auto& c : corrections) report->view_corrections_rad.emplace_back(c[0], c[1]);
+    for (const auto& c : bp->corrections) report->view_corrections_rad.emplace_back(c[0], c[1]);
   }
   if (!options.compute_covariance) return;  // no covariance, no gates (status not checked)
   out->covariance = model_covariance(ns, bp->model, weak.words, report);
@@ -733,14 +770,11 @@ void finish_calibration(BundleProblem* bp, const std::vector<std::array<double, 
   }
 }
 
-Calibration solve_bundle(BundleProblem* bp,
-                         const std::vector<const std::vector<std::array<double, 2>>*>& corrections,
-                         const BundleOptions& options, const char* method, BundleReport* report) {
+Calibration solve_bundle(BundleProblem* bp, const BundleOptions& options, const char* method,
+                         BundleReport* report) {
   Calibration out;
   solve_robust(bp, options, &out, report);
-  std::vector<std::array<double, 2>> all;
-  for (const auto* c : corrections) all.insert(all.end(), c->begin(), c->end());
-  finish_calibration(bp, all, options, method, &out, report);
+  finish_calibration(bp, options, method, &out, report);
   return out;
 }
 

@@ -260,6 +260,16 @@ struct DataSet {
   double view_sigma_px = 0;
 };
 
+/// One data set's angle corrections (δpan, δtilt): a range of BundleProblem::corrections.
+struct CorrectionSpan {
+  std::array<double, 2>* first = nullptr;
+  size_t count = 0;
+  std::array<double, 2>& operator[](size_t i) const { return first[i]; }
+  size_t size() const { return count; }
+  std::array<double, 2>* begin() const { return first; }
+  std::array<double, 2>* end() const { return first + count; }
+};
+
 /// A bundle problem under construction: the model blocks every data set added to it shares,
 /// and per data set its own pixel σ (a Weighting group), point sets and pixel blocks. The data
 /// layouts below add themselves to one (outside-in, inside-out, or both for the joint bundle).
@@ -288,7 +298,11 @@ struct BundleProblem {
   std::map<const double*, int> prior_of;  ///< correction block -> index into priors
   /// Harmonic blocks estimated under HarmonicPrior, with the prior's 1/σ (add_model_blocks).
   std::vector<std::pair<const double*, double>> harmonic_priors;
-  std::vector<double*> eliminate;  ///< the view corrections (first in the Schur ordering)
+  /// Every data set's angle corrections in one array, in the order they were added, so that
+  /// their addresses follow that order (Ceres orders an elimination group by address; see
+  /// solver_options). Reserved before the first add_corrections, never reallocated after.
+  std::vector<std::array<double, 2>> corrections;
+  std::vector<double*> eliminate;  ///< the corrections Ceres eliminates (its Schur group 0)
   /// Names of the nuisance pose blocks and the frame their translation is in, for naming a weak
   /// direction ("static target 3", "R").
   std::vector<std::tuple<const double*, std::string, std::string>> pose_names;
@@ -306,11 +320,14 @@ struct BundleProblem {
                     std::vector<Eigen::Vector2d> pixels, const Weighting* weighting, int camera);
   /// Adds a residual block of a point set; `correction` is the view's angle correction (or null).
   void add_pixel_block(PointSet* set, ceres::CostFunction* cost, std::vector<double*> params);
-  /// Adds each correction (δpan, δtilt) of data set `data_set` as a block with the
-  /// repeatability prior (or constant when a repeatability is 0); `names[i]` names correction i
-  /// in messages. `corr` must not be resized afterwards.
-  void add_corrections(std::vector<std::array<double, 2>>* corr, const BundleOptions& options,
-                       int data_set, const std::vector<std::string>& names);
+  /// Room for `n` corrections in all: the joint bundle's two data sets reserve their sum before
+  /// the first is added (a single data set reserves its own in add_corrections).
+  void reserve_corrections(size_t n);
+  /// Adds `n` corrections (δpan, δtilt) of data set `data_set`, started at zero, each a block
+  /// with the repeatability prior (or constant when a repeatability is 0); `names[i]` names
+  /// correction i in messages. InvalidArgument beyond the room reserved.
+  CorrectionSpan add_corrections(size_t n, const BundleOptions& options, int data_set,
+                                 const std::vector<std::string>& names);
   /// Names a nuisance pose block (translation in frame `frame`).
   void name_pose(const double* block, const std::string& name, const std::string& frame);
 };
@@ -326,7 +343,7 @@ void check_observable_ranges(const std::string& what, int views, double pan_rang
 struct OutsideInBlocks {
   std::vector<std::array<double, 6>> cam_from_ref;
   std::array<double, 6> ref_from_board{}, ref_from_link{};
-  std::vector<std::array<double, 2>> corrections;
+  CorrectionSpan corrections;
 };
 
 /// The outside-in start: the paper method on the same data and the pixel σ to start from.
@@ -352,7 +369,7 @@ void report_poses(const OutsideInBlocks& nb, BundleReport* report);
 /// The inside-out nuisance parameters: static target poses and one angle correction per frame.
 struct InsideOutBlocks {
   std::vector<std::array<double, 6>> ref_from_target;
-  std::vector<std::array<double, 2>> corrections;
+  CorrectionSpan corrections;
 };
 
 /// The frames of inside-out data: the views of one image (TargetView::frame) saw the stage at
@@ -408,19 +425,17 @@ void assess_quality(Calibration* cal, double sigma_inflation, const std::string&
                     const QualityLimits& limits);
 
 /// The parts of a bundle's result every layout shares: model, estimated flags, the estimated
-/// repeatabilities, the valid range, provenance (`method`), the report's per-view angle
-/// corrections; then (with compute_covariance) the covariance and the quality gates, throwing
-/// CalibrationError with the reasons when one fails (unless options.keep_failed).
-void finish_calibration(BundleProblem* bp, const std::vector<std::array<double, 2>>& corrections,
-                        const BundleOptions& options, const char* method, Calibration* out,
-                        BundleReport* report);
+/// repeatabilities, the valid range, provenance (`method`), the report's angle corrections
+/// (bp->corrections, in the order the data sets were added); then (with compute_covariance)
+/// the covariance and the quality gates, throwing CalibrationError with the reasons when one
+/// fails (unless options.keep_failed).
+void finish_calibration(BundleProblem* bp, const BundleOptions& options, const char* method,
+                        Calibration* out, BundleReport* report);
 
 /// solve_robust, then finish_calibration: the calibration of a problem every data set was added
-/// to; `corrections` are the data sets' correction blocks, read (concatenated in this order)
-/// after the solve.
-Calibration solve_bundle(BundleProblem* bp,
-                         const std::vector<const std::vector<std::array<double, 2>>*>& corrections,
-                         const BundleOptions& options, const char* method, BundleReport* report);
+/// to.
+Calibration solve_bundle(BundleProblem* bp, const BundleOptions& options, const char* method,
+                         BundleReport* report);
 
 /// A bundle of one layout alone: `add(&bp, &nb)` adds the layout's residuals to a problem started
 /// from `start` over `range`; then solve_bundle (`method`) and the layout's poses in the report.
@@ -431,7 +446,7 @@ Calibration solve_layout(const TwoAxisModel& start, const ReadingRange& range,
   BundleProblem bp(start, range, options);
   Blocks nb;
   add(&bp, &nb);
-  Calibration out = solve_bundle(&bp, {&nb.corrections}, options, method, report);
+  Calibration out = solve_bundle(&bp, options, method, report);
   report_poses(nb, report);
   return out;
 }

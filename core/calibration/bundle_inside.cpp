@@ -214,8 +214,8 @@ void add_inside_out(BundleProblem* bp, const InsideOutData& data, const InsideOu
     nb->ref_from_target[j] = pose_parameters(c[best]);
   }
   const int set = bp->add_data_set("inside-out", start.sigma0_px);
-  nb->corrections.assign(start.frames.names.size(), {0.0, 0.0});
-  bp->add_corrections(&nb->corrections, options, set, start.frames.names);
+  nb->corrections =
+      bp->add_corrections(start.frames.names.size(), options, set, start.frames.names);
   bp->num_cameras = std::max(bp->num_cameras, camera + 1);
   for (size_t j = 0; j < n_targets; ++j) {
     bp->name_pose(nb->ref_from_target[j].data(), "static target " + std::to_string(j + 1), "R");

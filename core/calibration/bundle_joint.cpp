@@ -21,14 +21,15 @@ Calibration calibrate_bundle_joint(const OutsideInData& outside, const InsideOut
   const detail::OutsideInStart out_start = detail::outside_in_start(outside, options);
   const detail::InsideOutStart in_start = detail::inside_out_start(inside);
   detail::BundleProblem bp(out_start.paper.model, range, options);
+  // Both data sets' corrections in one array (BundleProblem::corrections): outside-in first.
+  bp.reserve_corrections(static_cast<size_t>(steps) + in_start.frames.names.size());
   detail::OutsideInBlocks ob;
   detail::add_outside_in(&bp, outside, out_start, options, 0, &ob);
   detail::InsideOutBlocks ib;
   detail::add_inside_out(&bp, inside, in_start, options,
                          static_cast<int>(outside.aux_cameras.size()), &ib);
 
-  Calibration out = detail::solve_bundle(&bp, {&ob.corrections, &ib.corrections}, options,
-                                         "bundle_joint", report);
+  Calibration out = detail::solve_bundle(&bp, options, "bundle_joint", report);
   detail::report_poses(ob, report);
   detail::report_poses(ib, report);
   return out;

@@ -83,10 +83,9 @@ void add_outside_in(BundleProblem* bp, const OutsideInData& data, const OutsideI
   size_t n_steps = 0;
   for (auto& [step, idx] : step_index) idx = n_steps++;
   const int set = bp->add_data_set("outside-in", start.sigma0_px);
-  nb->corrections.assign(n_steps, {0.0, 0.0});
   std::vector<std::string> names(n_steps);
   for (const auto& [step, idx] : step_index) names[idx] = "step " + std::to_string(step);
-  bp->add_corrections(&nb->corrections, options, set, names);
+  nb->corrections = bp->add_corrections(n_steps, options, set, names);
   bp->num_cameras = std::max(bp->num_cameras, first_camera + num_cams);
 
   for (int c = 0; c < num_cams; ++c) {

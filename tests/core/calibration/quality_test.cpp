@@ -174,6 +174,34 @@ TEST_CASE("the calibration is bit-identical on 1 and 2 threads") {
   CHECK(a.model.axis1.point == b.model.axis1.point);
 }
 
+TEST_CASE("the joint calibration is bit-identical whatever the heap held before") {
+  // Ceres orders the blocks of an elimination group by address, and the joint bundle's blocks
+  // come from several arrays on the heap: were the ordering left to Ceres, where the heap put
+  // them (what the process ran before) would decide the order of the sums, and the last bits.
+  const omni::testkit::SyntheticRig rig = noisy_rig();
+  std::mt19937 rng(13);
+  omni::testkit::SweepOptions sweep;
+  sweep.pan_step_deg = sweep.tilt_step_deg = 6.0;
+  const omni::OutsideInData outside = omni::testkit::simulate_outside_in(rig, rng, sweep);
+  const omni::InsideOutData inside = inside_out(rig, rng);
+  const omni::BundleOptions opt = fixed_harmonics();
+  omni::Calibration a = omni::calibrate_bundle_joint(outside, inside, opt);
+  a.provenance.date_utc = "";
+  for (unsigned history = 0; history < 6; ++history) {
+    // Another history: blocks of random sizes, every other one freed, leave holes in which the
+    // bundle's arrays land in another order.
+    std::mt19937 sizes(history);
+    std::vector<std::vector<char>> held(400);
+    for (auto& h : held) h.resize(16 + sizes() % 8192);
+    for (size_t i = 0; i < held.size(); i += 2) std::vector<char>().swap(held[i]);
+    omni::Calibration b = omni::calibrate_bundle_joint(outside, inside, opt);
+    b.provenance.date_utc = "";
+    INFO("history " << history);
+    CHECK(omni::calibration_to_json(a) == omni::calibration_to_json(b));
+    CHECK(a.covariance == b.covariance);
+  }
+}
+
 // One frame in ten shows a neighbouring target while its tag names the aimed one: the reported
 // case (two identical targets in one view; 246 px RMS, 5104 of 5108 points outliers, written with
 // exit 0).
@@ -252,13 +280,15 @@ TEST_CASE("a calibration marked failed is refused by the loader unless inspected
 
 TEST_CASE("a near-singular normal matrix is refused, its weak direction named in words") {
   // Harmonics forced on a 12° pan range: r, sin r and sin 2r are nearly the same function there,
-  // so the pan encoder's scale and harmonics trade against each other.
+  // so the pan encoder's scale and harmonics trade against each other. The tilt spans 38° over
+  // three targets, so the pan is the weak one, whatever the rounding.
   omni::testkit::SyntheticRig rig = noisy_rig();
   std::mt19937 rng(12);
-  const auto targets = omni::testkit::place_targets(rig, {{0, 0}}, 2.0);
+  const auto targets = omni::testkit::place_targets(rig, {{0, 0}, {0, 15}, {0, 30}}, 2.0);
   std::vector<std::pair<double, double>> readings;
-  for (double dt : {-4.0, 0.0, 4.0})
-    for (double dp : {-6.0, -3.0, 0.0, 3.0, 6.0}) readings.emplace_back(dp, dt);
+  for (double centre : {0.0, 15.0, 30.0})
+    for (double dt : {-4.0, 0.0, 4.0})
+      for (double dp : {-6.0, -3.0, 0.0, 3.0, 6.0}) readings.emplace_back(dp, centre + dt);
   const omni::InsideOutData data = omni::testkit::simulate_inside_out(rig, targets, readings, rng);
   omni::BundleOptions opt;
   opt.harmonics = omni::BundleOptions::Harmonics::Estimate;
