@@ -51,6 +51,14 @@ omni::cli::Registrar reg{
                      "(other noise); repetition k is measured with calibration k mod this "
                      "(at most --repeats)")
           ->capture_default_str();
+      app.add_option("--nees-spread-target", a->study.nees_spread_target,
+                     "RANDOM: add calibrations to a rig until the sd of the joint bundle's NEES "
+                     "mean is at most this on both tests (0: --calibration-repeats, fixed)")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str();
+      app.add_option("--max-calibration-repeats", a->study.max_calibration_repeats,
+                     "RANDOM: the most calibrations --nees-spread-target may add up to")
+          ->capture_default_str();
       app.add_option("--checkpoint", a->study.checkpoint_dir,
                      "RANDOM: write each finished rig into this folder and read the rigs found "
                      "there instead of running them again (resumes an interrupted study; the "

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <tuple>
 
 #include "core/common/error.hpp"
 #include "core/io/atomic_file.hpp"
@@ -33,6 +34,8 @@ constexpr uint64_t kRepeatSeedStep = 1000003;
 // The most repetitions of one test per rig (StudyOptions::points_per_test).
 constexpr int kMaxRepeats = 100;
 constexpr const char* kCheckpointFormat = "omnimeter.study-rig";
+// The method whose NEES spread decides how many calibrations a rig gets (the instrument's own).
+constexpr const char* kJudgedMethod = "bundle_joint";
 
 // Quantile of χ²(k) (Wilson–Hilferty; within 1 % for k ≥ 10) at the standard normal quantile z.
 double chi2_quantile(double k, double z) {
@@ -145,21 +148,26 @@ class RandomStudy {
       for (const auto& [key, score] : pooled) append_score(score, &all_[key]);
       per_rig.push_back(r);
     }
-    json result = {{"experiment", "RANDOM"},
-                   {"rigs", opt_.seeds},
-                   {"first_seed", opt_.first_seed},
-                   {"calib_step_deg", opt_.calib_step_deg},
-                   {"measure_repeats", opt_.measure_repeats},
-                   {"points_per_test", opt_.points_per_test},
-                   {"rigs_read_from_checkpoint", resumed},
-                   {"calibration_repeats", opt_.calibration_repeats},
-                   {"harmonic_bound_deg", opt_.harmonic_bound_deg},
-                   {"max_point_sigma_mm", opt_.max_point_sigma_mm},
-                   {"repeatability_override_deg",
-                    opt_.repeatability_deg >= 0 ? json(opt_.repeatability_deg) : json(nullptr)},
-                   {"silent_sigmas", kSilentSigmas},
-                   {"silent_error_mm", kSilentErrorM * 1e3},
-                   {"per_rig", per_rig}};
+    json result = {
+        {"experiment", "RANDOM"},
+        {"rigs", opt_.seeds},
+        {"first_seed", opt_.first_seed},
+        {"calib_step_deg", opt_.calib_step_deg},
+        {"measure_repeats", opt_.measure_repeats},
+        {"points_per_test", opt_.points_per_test},
+        {"rigs_read_from_checkpoint", resumed},
+        {"calibration_repeats", opt_.calibration_repeats},
+        {"nees_spread_target", opt_.nees_spread_target},
+        {"max_calibration_repeats", opt_.nees_spread_target > 0 ? json(opt_.max_calibration_repeats)
+                                                                : json(opt_.calibration_repeats)},
+        {"judged_method", kJudgedMethod},
+        {"harmonic_bound_deg", opt_.harmonic_bound_deg},
+        {"max_point_sigma_mm", opt_.max_point_sigma_mm},
+        {"repeatability_override_deg",
+         opt_.repeatability_deg >= 0 ? json(opt_.repeatability_deg) : json(nullptr)},
+        {"silent_sigmas", kSilentSigmas},
+        {"silent_error_mm", kSilentErrorM * 1e3},
+        {"per_rig", per_rig}};
     json methods = json::object();
     for (const char* m : kMethods) {
       const Totals& t = totals_[m];
@@ -194,15 +202,40 @@ class RandomStudy {
 
   // The settings a rig's result depends on (the checkpoint's "settings"; not the thread count,
   // which changes no result).
+  // The adaptive calibration count's keys only when it is on, so a study with a fixed count
+  // writes what it always did.
   json settings() const {
-    return {{"calib_step_deg", opt_.calib_step_deg},
-            {"measure_repeats", opt_.measure_repeats},
-            {"points_per_test", opt_.points_per_test},
-            {"calibration_repeats", opt_.calibration_repeats},
-            {"harmonic_bound_deg", opt_.harmonic_bound_deg},
-            {"max_point_sigma_mm", opt_.max_point_sigma_mm},
-            {"repeatability_override_deg",
-             opt_.repeatability_deg >= 0 ? json(opt_.repeatability_deg) : json(nullptr)}};
+    json j = {{"calib_step_deg", opt_.calib_step_deg},
+              {"measure_repeats", opt_.measure_repeats},
+              {"points_per_test", opt_.points_per_test},
+              {"calibration_repeats", opt_.calibration_repeats},
+              {"harmonic_bound_deg", opt_.harmonic_bound_deg},
+              {"max_point_sigma_mm", opt_.max_point_sigma_mm},
+              {"repeatability_override_deg",
+               opt_.repeatability_deg >= 0 ? json(opt_.repeatability_deg) : json(nullptr)}};
+    if (opt_.nees_spread_target > 0) {
+      j["nees_spread_target"] = opt_.nees_spread_target;
+      j["max_calibration_repeats"] = opt_.max_calibration_repeats;
+    }
+    return j;
+  }
+
+  // The sigma_shared of the judged method on each test as a rig's JSON holds them (NaN where it
+  // has none: the method was refused).
+  static std::vector<double> judged_spreads(const json& rig) {
+    std::vector<double> sigma;
+    for (const char* e : kTests) {
+      double v = std::nan("");
+      if (rig.contains("methods") && rig["methods"].contains(kJudgedMethod)) {
+        const json& m = rig["methods"][kJudgedMethod];
+        if (m.contains(e) && m[e].contains("nees_sampling_sigma_shared") &&
+            m[e]["nees_sampling_sigma_shared"].is_number()) {
+          v = m[e]["nees_sampling_sigma_shared"].get<double>();
+        }
+      }
+      sigma.push_back(v);
+    }
+    return sigma;
   }
 
   void write_checkpoint(const std::string& path, const json& r,
@@ -233,7 +266,16 @@ class RandomStudy {
                         std::string("expected \"") + kCheckpointFormat + "\" version 1");
     }
     const json mine = settings();
+    if (!doc.contains("settings") || !doc["settings"].is_object()) {
+      throw FormatError(path, "settings", "expected an object");
+    }
+    // A rig of a study with a fixed calibration count is this adaptive study's result when that
+    // count is this study's first and already met its target: this study would have stopped
+    // there (checked below, once the rig is read).
+    const bool from_fixed =
+        opt_.nees_spread_target > 0 && !doc["settings"].contains("nees_spread_target");
     for (const auto& [key, value] : mine.items()) {
+      if (from_fixed && (key == "nees_spread_target" || key == "max_calibration_repeats")) continue;
       if (!doc["settings"].contains(key) || doc["settings"][key] != value) {
         throw FormatError(path, "settings." + key,
                           "written by a study run with " +
@@ -251,6 +293,19 @@ class RandomStudy {
       throw FormatError(path, "pooled", "expected an object");
     }
     *r = doc["rig"];
+    if (from_fixed) {
+      const std::vector<double> sigma = judged_spreads(*r);
+      if (calibrations_needed(opt_.calibration_repeats, sigma, opt_.nees_spread_target,
+                              opt_.max_calibration_repeats) != opt_.calibration_repeats) {
+        throw FormatError(
+            path, std::string("rig.methods.") + kJudgedMethod,
+            fmt::format("written by a study with {} calibrations and no nees_spread_target; its "
+                        "NEES spread (T2 {:.3f}, R29 {:.3f}) is above this run's target {}: give "
+                        "another --checkpoint folder, or remove the file",
+                        opt_.calibration_repeats, sigma[0], sigma[1], opt_.nees_spread_target));
+      }
+    }
+    if (!r->contains("calibration_repeats")) (*r)["calibration_repeats"] = opt_.calibration_repeats;
     for (const auto& [key, value] : doc["pooled"].items()) {
       (*pooled)[key] = score_from_json(value, path, "pooled." + key);
     }
@@ -273,75 +328,174 @@ class RandomStudy {
     }
   }
 
-  void run_rig(uint64_t seed, int s, const std::string& dir, json* out,
-               std::map<std::string, MethodScore>* pooled) {
-    report("draw rig", s);
-    const sim::Rig rig = sim::random_rig(seed);
-    fs::create_directories(dir);
-    sim::save_rig_with_target(rig, dir + "/rig.json");
-    (*out)["rig"] = rig_summary(rig, seed);
-    auto rep = [&](const std::string& what) { report(what, s); };
-    // Calibration c rendered with noise seed S + c·kRepeatSeedStep (c = 0: the rig's seed) in
-    // its own folder, removed once calibrated unless the images are kept.
+  // One rig's calibrations and test repetitions, grown by add_calibrations and add_repeats, and
+  // every measurement made with them (each method, test, repetition and calibration once).
+  struct RigRuns {
+    uint64_t seed = 0;
+    int index = 0;  // the rig's place in the study (progress reports)
+    sim::Rig rig;
+    std::string dir;
     std::vector<MethodCalibrations> cals;
-    for (int c = 0; c < opt_.calibration_repeats; ++c) {
-      const uint64_t noise_seed = seed + static_cast<uint64_t>(c) * kRepeatSeedStep;
-      const std::string cal_dir = c == 0 ? dir : dir + "/calibration-" + std::to_string(c);
-      const std::string outside = render_sequence(rig, "calib-outside", noise_seed,
+    std::map<std::string, std::vector<io::Sequence>> tests;
+    std::map<std::tuple<std::string, std::string, size_t, size_t>, std::vector<MeasuredRow>> rows;
+  };
+
+  // A test's points measured with one method: all of them, and grouped by calibration with
+  // their Jacobians; the spread of their NEES mean (NaN when the method was refused).
+  struct TestScore {
+    MethodScore all;
+    std::vector<MethodScore> groups;
+    double sigma_shared = std::nan("");
+  };
+
+  // Calibration c rendered with noise seed S + c·kRepeatSeedStep (c = 0: the rig's seed) in its
+  // own folder, removed once calibrated unless the images are kept.
+  void add_calibrations(RigRuns* r, int count) {
+    auto rep = [&](const std::string& what) { report(what, r->index); };
+    for (int c = static_cast<int>(r->cals.size()); c < count; ++c) {
+      const uint64_t noise_seed = r->seed + static_cast<uint64_t>(c) * kRepeatSeedStep;
+      const std::string cal_dir = c == 0 ? r->dir : r->dir + "/calibration-" + std::to_string(c);
+      const std::string outside = render_sequence(r->rig, "calib-outside", noise_seed,
                                                   opt_.calib_step_deg, cal_dir, opt_.threads, rep);
-      const std::string inside = render_sequence(rig, "calib-inside", noise_seed,
+      const std::string inside = render_sequence(r->rig, "calib-inside", noise_seed,
                                                  opt_.calib_step_deg, cal_dir, opt_.threads, rep);
-      cals.push_back(calibrate_all(outside, inside, bundle_options(opt_), rep));
+      r->cals.push_back(calibrate_all(outside, inside, bundle_options(opt_), rep));
       if (c > 0 && !opt_.keep_images) {
         std::error_code ec;
         fs::remove_all(cal_dir, ec);
       }
     }
-    const MethodCalibrations& cal = cals.front();
+  }
+
+  // Each test rendered at least measure_repeats times and once per calibration, and more until
+  // it has points_per_test frames with a true point (other image and reading noise, the same
+  // rig): repetition 0 with the rig's seed, repetition k with seed + k·kRepeatSeedStep.
+  void add_repeats(RigRuns* r) {
+    auto rep = [&](const std::string& what) { report(what, r->index); };
+    const size_t least = std::max<size_t>(opt_.measure_repeats, r->cals.size());
+    for (const char* e : kTests) {
+      std::vector<io::Sequence>& runs = r->tests[e];
+      size_t points = 0;
+      for (const io::Sequence& seq : runs)
+        for (const io::SequenceFrame& f : seq.frames) points += f.truth ? 1 : 0;
+      for (size_t k = runs.size();
+           k < kMaxRepeats && (k < least || points < static_cast<size_t>(opt_.points_per_test));
+           ++k) {
+        const uint64_t noise_seed = r->seed + static_cast<uint64_t>(k) * kRepeatSeedStep;
+        const std::string rep_dir = k == 0 ? r->dir : r->dir + "/repeat-" + std::to_string(k);
+        runs.push_back(io::read_sequence(render_sequence(r->rig, e, noise_seed, opt_.calib_step_deg,
+                                                         rep_dir, opt_.threads, rep)));
+        for (const io::SequenceFrame& f : runs.back().frames) points += f.truth ? 1 : 0;
+      }
+    }
+  }
+
+  // The first reason a method was refused for, over the rig's calibrations ("" = accepted by
+  // every one), and how many refused it.
+  static std::string refusal(const RigRuns& r, const std::string& m, int* refused) {
+    std::string reason;
+    *refused = 0;
+    for (size_t c = 0; c < r.cals.size(); ++c) {
+      const auto it = r.cals[c].refused.find(m);
+      if (it == r.cals[c].refused.end()) continue;
+      if ((*refused)++ == 0) {
+        reason = c == 0 ? it->second
+                        : fmt::format("calibration {} of {} (noise seed {}): {}", c + 1,
+                                      r.cals.size(), r.seed + c * kRepeatSeedStep, it->second);
+      }
+    }
+    return reason;
+  }
+
+  // Test e measured with method m (not refused): repetition k with calibration k mod C.
+  TestScore score_test(RigRuns* r, const std::string& m, const std::string& e) {
+    report("measure " + e + " " + m, r->index);
+    TestScore t;
+    const size_t n_cal = r->cals.size();
+    t.groups.resize(n_cal);
+    const std::vector<io::Sequence>& runs = r->tests.at(e);
+    for (size_t k = 0; k < runs.size(); ++k) {
+      const io::Sequence& seq = runs[k];
+      const size_t c = k % n_cal;
+      const Calibration& calibration = r->cals[c].accepted.at(m);
+      std::vector<MeasuredRow>& rows = r->rows[{m, e, k, c}];
+      if (rows.empty()) {
+        MeasureSequenceOptions mo;
+        mo.csv_path = seq.dir + "/points-" + m + ".csv";
+        mo.frame.max_sigma_m = opt_.max_point_sigma_mm * 1e-3;
+        if (m == "paper") {
+          mo.detect.pose.method = vision::PoseOptions::Method::kCornerP4P;
+          mo.detect.pose.bias_correction = false;
+        }
+        rows = measure_sequence(calibration, seq.dir, mo);
+      }
+      score_sequence(e, seq, rows, &t.all);
+      score_sequence(e, seq, rows, &t.groups[c], &calibration);
+    }
+    std::vector<const Calibration::Covariance*> covariances;
+    for (const MethodCalibrations& c : r->cals) covariances.push_back(&c.accepted.at(m).covariance);
+    t.sigma_shared = nees_mean_sigma_shared(t.groups, covariances);
+    return t;
+  }
+
+  void run_rig(uint64_t seed, int s, const std::string& dir, json* out,
+               std::map<std::string, MethodScore>* pooled) {
+    report("draw rig", s);
+    RigRuns runs;
+    runs.seed = seed;
+    runs.index = s;
+    runs.dir = dir;
+    runs.rig = sim::random_rig(seed);
+    fs::create_directories(dir);
+    sim::save_rig_with_target(runs.rig, dir + "/rig.json");
+    (*out)["rig"] = rig_summary(runs.rig, seed);
+
+    // Calibrations added until the judged method's NEES mean is known well enough
+    // (StudyOptions::nees_spread_target), each step recorded.
+    int count = opt_.calibration_repeats;
+    json steps = json::array();
+    for (;;) {
+      add_calibrations(&runs, count);
+      add_repeats(&runs);
+      if (!(opt_.nees_spread_target > 0)) break;
+      int refused = 0;
+      refusal(runs, kJudgedMethod, &refused);
+      std::vector<double> sigma;
+      json step = {{"calibrations", count}};
+      for (const char* e : kTests) {
+        sigma.push_back(refused > 0 ? std::nan("")
+                                    : score_test(&runs, kJudgedMethod, e).sigma_shared);
+        step[std::string(e) + "_nees_sampling_sigma_shared"] =
+            std::isfinite(sigma.back()) ? json(sigma.back()) : json(nullptr);
+      }
+      steps.push_back(step);
+      const int next =
+          calibrations_needed(count, sigma, opt_.nees_spread_target, opt_.max_calibration_repeats);
+      if (next == count) break;
+      count = next;
+    }
+    (*out)["calibration_repeats"] = count;
+    if (opt_.nees_spread_target > 0) (*out)["calibration_steps"] = steps;
+
+    const MethodCalibrations& cal = runs.cals.front();
     (*out)["detection"] = {{"outside_frames_used", cal.outside_report.frames_used},
                            {"outside_frames_skipped", cal.outside_report.skipped.size()},
                            {"inside_frames_used", cal.inside_report.frames_used},
                            {"inside_skipped", cal.inside_report.skipped.size()},
                            {"inside_association", cal.inside_report.association}};
-
-    // Each test rendered opt_.measure_repeats times, and more until it has opt_.points_per_test
-    // frames with a true point (other image and reading noise, the same rig): repetition 0 with
-    // the rig's seed, repetition k with seed + k·kRepeatSeedStep, measured with calibration
-    // k mod calibration_repeats.
-    std::map<std::string, std::vector<io::Sequence>> tests;
     json repeats = json::object();
-    for (const char* e : kTests) {
-      size_t points = 0;
-      for (int k = 0; k < kMaxRepeats && (k < opt_.measure_repeats ||
-                                          points < static_cast<size_t>(opt_.points_per_test));
-           ++k) {
-        const uint64_t noise_seed = seed + static_cast<uint64_t>(k) * kRepeatSeedStep;
-        const std::string rep_dir = k == 0 ? dir : dir + "/repeat-" + std::to_string(k);
-        tests[e].push_back(io::read_sequence(
-            render_sequence(rig, e, noise_seed, opt_.calib_step_deg, rep_dir, opt_.threads, rep)));
-        for (const io::SequenceFrame& f : tests[e].back().frames) points += f.truth ? 1 : 0;
-      }
-      repeats[e] = tests[e].size();
-    }
+    for (const char* e : kTests) repeats[e] = runs.tests[e].size();
     (*out)["measure_repeats"] = repeats;
+
     json methods = json::object();
     for (const char* m : kMethods) {
       json j;
       // A method is refused on the rig when any of its calibrations is; the first reason given.
       int refused = 0;
-      std::string reason;
-      for (size_t c = 0; c < cals.size(); ++c) {
-        const auto r = cals[c].refused.find(m);
-        if (r == cals[c].refused.end()) continue;
-        if (refused++ == 0) {
-          reason = c == 0 ? r->second
-                          : fmt::format("calibration {} of {} (noise seed {}): {}", c + 1,
-                                        cals.size(), seed + c * kRepeatSeedStep, r->second);
-        }
-      }
+      const std::string reason = refusal(runs, m, &refused);
       if (refused > 0) {
         j = {{"refused", true}, {"reason", reason}};
-        if (cals.size() > 1) j["calibrations_refused"] = refused;
+        if (runs.cals.size() > 1) j["calibrations_refused"] = refused;
         methods[m] = j;
         continue;
       }
@@ -361,42 +515,25 @@ class RandomStudy {
       bool consistent_shared_both = true;
       bool within_both = true;
       for (const char* e : kTests) {
-        report(std::string("measure ") + e + " " + m, s);
-        MethodScore one;
-        std::vector<MethodScore> groups(cals.size());  // the points of each calibration
-        for (size_t k = 0; k < tests[e].size(); ++k) {
-          const io::Sequence& seq = tests[e][k];
-          const Calibration& calibration = cals[k % cals.size()].accepted.at(m);
-          MeasureSequenceOptions mo;
-          mo.csv_path = seq.dir + "/points-" + m + ".csv";
-          mo.frame.max_sigma_m = opt_.max_point_sigma_mm * 1e-3;
-          if (std::string(m) == "paper") {
-            mo.detect.pose.method = vision::PoseOptions::Method::kCornerP4P;
-            mo.detect.pose.bias_correction = false;
-          }
-          const std::vector<MeasuredRow> rows = measure_sequence(calibration, seq.dir, mo);
-          score_sequence(e, seq, rows, &one);
-          score_sequence(e, seq, rows, &groups[k % cals.size()], &calibration);
-          score_sequence(e, seq, rows, &(*pooled)[std::string(m) + "/" + e]);
-        }
+        const TestScore t = score_test(&runs, m, e);
+        append_score(t.all, &(*pooled)[std::string(m) + "/" + e]);
+        const MethodScore& one = t.all;
         j[e] = method_json(one, true, false);
         j[e]["nees_consistent_99"] = consistent(one);
         add_sampling(one, &j[e]);
         // The NEES mean's spread with the shared calibration error, and whether this rig's NEES
         // lies within its two-sided 99 % (normal approximation) of 3.
-        std::vector<const Calibration::Covariance*> covariances;
-        for (const MethodCalibrations& c : cals)
-          covariances.push_back(&c.accepted.at(m).covariance);
-        const double shared = nees_mean_sigma_shared(groups, covariances);
+        const double shared = t.sigma_shared;
         j[e]["nees_sampling_sigma_shared"] = std::isfinite(shared) ? json(shared) : json(nullptr);
-        if (groups.size() > 1) {
+        if (t.groups.size() > 1) {
           // Per calibration, so one calibration worse than its covariance shows by itself.
           json per = json::array();
-          for (size_t c = 0; c < groups.size(); ++c) {
-            per.push_back({{"points", groups[c].nees.size()},
-                           {"nees_mean", groups[c].nees.mean()},
-                           {"nees_sampling_sigma_shared",
-                            nees_mean_sigma_shared(groups[c], *covariances[c])}});
+          for (size_t c = 0; c < t.groups.size(); ++c) {
+            per.push_back(
+                {{"points", t.groups[c].nees.size()},
+                 {"nees_mean", t.groups[c].nees.mean()},
+                 {"nees_sampling_sigma_shared",
+                  nees_mean_sigma_shared(t.groups[c], runs.cals[c].accepted.at(m).covariance)}});
           }
           j[e]["per_calibration"] = per;
         }
@@ -410,9 +547,9 @@ class RandomStudy {
       }
       // The seed's method states no calibration uncertainty: every face refuses to measure with
       // it (calibration_refusal), so its points are a comparison, never reported as measured.
-      const std::string refusal = calibration_refusal(it->second);
-      if (!refusal.empty()) {
-        j["refused_for_measuring"] = refusal;
+      const std::string refusal_text = calibration_refusal(it->second);
+      if (!refusal_text.empty()) {
+        j["refused_for_measuring"] = refusal_text;
         j["silent_if_used"] = silent;
         silent = 0;
       }
@@ -444,9 +581,20 @@ std::string format_random_study(const json& r) {
       "bound; points refused above a largest sigma of {} mm (0: no limit)\n",
       r.value("rigs", 0), r.value("first_seed", 0), r.value("harmonic_bound_deg", 0.0),
       r.value("max_point_sigma_mm", 0.0));
-  out += fmt::format("{:>6} {:<14} {:<13} {:>9} {:>9} {:>7} {:>7} {:>9} {:>9} {:>7} {:>7} {:>6}\n",
-                     "rig", "method", "status", "T2 mean", "T2 max", "NEES", "cov95", "R29 mean",
-                     "R29 max", "NEES", "cov95", "silent");
+  if (r.value("nees_spread_target", 0.0) > 0) {
+    out += fmt::format(
+        "C: calibrations per rig, from {} and added until the sd of {}'s NEES mean is at most {} "
+        "on both tests (at most {})\n",
+        r.value("calibration_repeats", 0), r.value("judged_method", ""),
+        r.value("nees_spread_target", 0.0), r.value("max_calibration_repeats", 0));
+  } else {
+    out += fmt::format("C: calibrations per rig ({}, fixed)\n", r.value("calibration_repeats", 0));
+  }
+  out += fmt::format(
+      "{:>6} {:>3} {:<14} {:<10} {:>9} {:>9} {:>7} {:>7} {:>6} {:>9} {:>9} {:>7} {:>7} {:>6} "
+      "{:>6}\n",
+      "rig", "C", "method", "status", "T2 mean", "T2 max", "NEES", "cov95", "sd", "R29 mean",
+      "R29 max", "NEES", "cov95", "sd", "silent");
   for (const json& rig : r["per_rig"]) {
     const std::string id = std::to_string(rig.value("rig_seed", 0));
     if (rig.contains("error")) {
@@ -457,17 +605,23 @@ std::string format_random_study(const json& r) {
       if (m.value("refused", false)) {
         std::string why = m.value("reason", "");
         if (why.size() > 90) why = why.substr(0, 87) + "...";
-        out += fmt::format("{:>6} {:<14} refused: {}\n", id, name, why);
+        out += fmt::format("{:>6} {:>3} {:<14} refused: {}\n", id,
+                           rig.value("calibration_repeats", 0), name, why);
         continue;
       }
+      // "within": issue 11's bounds met on both tests; "outside": not, but the NEES means lie
+      // within 99 % of their own spread (sd); "off": not even that.
+      const char* status = m.value("within_bounds_on_both", false)       ? "within"
+                           : m.value("consistent_shared_on_both", false) ? "outside"
+                                                                         : "off";
       out += fmt::format(
-          "{:>6} {:<14} {:<13} {:>9.4f} {:>9.4f} {:>7.2f} {:>7.3f} {:>9.4f} {:>9.4f} {:>7.2f} "
-          "{:>7.3f} {:>6}\n",
-          id, name, m.value("consistent_on_both", false) ? "ok" : "inconsistent",
-          num(m["T2"], "mean_abs_err_mm"), num(m["T2"], "max_abs_err_mm"),
-          num(m["T2"], "nees_mean"), num(m["T2"], "coverage95"), num(m["R29"], "mean_abs_err_mm"),
+          "{:>6} {:>3} {:<14} {:<10} {:>9.4f} {:>9.4f} {:>7.2f} {:>7.3f} {:>6.3f} {:>9.4f} "
+          "{:>9.4f} {:>7.2f} {:>7.3f} {:>6.3f} {:>6}\n",
+          id, rig.value("calibration_repeats", 0), name, status, num(m["T2"], "mean_abs_err_mm"),
+          num(m["T2"], "max_abs_err_mm"), num(m["T2"], "nees_mean"), num(m["T2"], "coverage95"),
+          num(m["T2"], "nees_sampling_sigma_shared"), num(m["R29"], "mean_abs_err_mm"),
           num(m["R29"], "max_abs_err_mm"), num(m["R29"], "nees_mean"), num(m["R29"], "coverage95"),
-          m.value("silent_failures", 0));
+          num(m["R29"], "nees_sampling_sigma_shared"), m.value("silent_failures", 0));
     }
   }
   out += "all rigs (accepted calibrations' points pooled):\n";

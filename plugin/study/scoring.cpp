@@ -236,6 +236,17 @@ double nees_mean_sigma_shared(const MethodScore& m, const Calibration::Covarianc
   return shared_spread(m.calibration_jacobians.size(), shared_cross_terms(m, s));
 }
 
+int calibrations_needed(int c, const std::vector<double>& sigma, double target, int cap) {
+  double worst = 0;
+  for (double s : sigma) {
+    if (!std::isfinite(s)) return c;
+    worst = std::max(worst, s);
+  }
+  if (worst <= target || c >= cap) return c;
+  const double needed = std::ceil(c * (worst / target) * (worst / target) - 1e-9);
+  return std::min(cap, std::max(c + 1, static_cast<int>(std::min(needed, 1e6))));
+}
+
 void append_score(const MethodScore& from, MethodScore* to) {
   auto add = [](const std::vector<double>& a, std::vector<double>* b) {
     b->insert(b->end(), a.begin(), a.end());

@@ -93,6 +93,14 @@ double nees_mean_sigma_shared(const MethodScore& m, const Calibration::Covarianc
 double nees_mean_sigma_shared(const std::vector<MethodScore>& groups,
                               const std::vector<const Calibration::Covariance*>& s);
 
+/// How many calibrations a random rig needs for its NEES mean's spread (nees_mean_sigma_shared,
+/// one `sigma` per test) to be at most `target` on every test (docs/accuracy.md "Random rigs").
+/// `c` itself when every sigma meets the target, when one is NaN (nothing to judge: the method
+/// was refused) or when c ≥ cap. Else the count at which it would were σ² to fall as 1/C (its
+/// shared part does, the calibrations being independent; its independent part 6/n does while the
+/// repetitions grow with C), at least c + 1 and at most cap.
+int calibrations_needed(int c, const std::vector<double>& sigma, double target, int cap);
+
 /// Scores the measured rows of one sequence of `experiment` ("T2": distances from the first
 /// position; "R29": adjacent positions; "V7": the pairs "… end1"/"… end2") against the truth of
 /// `seq` (the object named "target"), adding to `score`. Returns the per-sequence detail:

@@ -283,6 +283,18 @@ void StudyOptions::check() const {
                           std::to_string(measure_repeats) + "], got " +
                           std::to_string(calibration_repeats));
   }
+  if (!(nees_spread_target >= 0) || !std::isfinite(nees_spread_target)) {
+    throw InvalidArgument("study: nees_spread_target must be finite and >= 0 (0: off)");
+  }
+  if (nees_spread_target > 0 && experiment != "RANDOM") {
+    throw InvalidArgument("study: nees_spread_target is for RANDOM only");
+  }
+  if (nees_spread_target > 0 &&
+      (max_calibration_repeats < calibration_repeats || max_calibration_repeats > 100)) {
+    throw InvalidArgument("study: max_calibration_repeats must be in [calibration_repeats = " +
+                          std::to_string(calibration_repeats) + ", 100], got " +
+                          std::to_string(max_calibration_repeats));
+  }
   if (points_per_test < 0 || points_per_test > 10000) {
     throw InvalidArgument("study: points_per_test must be in [0, 10000], got " +
                           std::to_string(points_per_test));

@@ -47,6 +47,14 @@ struct StudyOptions {
   /// so a rig's NEES judges Σ_p including its calibration part, which one calibration shared by
   /// every point cannot (docs/accuracy.md "Random rigs"). At most measure_repeats.
   int calibration_repeats = 1;
+  /// RANDOM: when > 0, calibrations are added to a rig (calibrations_needed, scoring.hpp) until
+  /// the spread of its bundle_joint NEES mean (nees_mean_sigma_shared) is at most this on both
+  /// tests, or max_calibration_repeats are reached; each test is then repeated at least once per
+  /// calibration. So every rig is judged where issue 11's bound (NEES 3 ± 0.6) is a known
+  /// number of its own spreads wide (docs/accuracy.md "Random rigs"). 0: calibration_repeats.
+  double nees_spread_target = 0;
+  /// RANDOM: the most calibrations nees_spread_target may add up to (at most 100).
+  int max_calibration_repeats = 40;
   /// RANDOM: a folder where each finished rig is written (rig-SEED.json, atomically); a rig
   /// found there is read instead of run again, so an interrupted study resumes where it stopped
   /// and ends with the result of an uninterrupted one. Its settings must be this study's (else
