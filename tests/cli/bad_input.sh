@@ -190,6 +190,23 @@ python3 -c "import json,sys; j=json.load(open(sys.argv[1])); \
   "$work/ck.json" || fail "the checkpoint's rig was not counted"
 expect 2 "rig-12.json" "settings.measure_repeats" "this run has 2" -- \
   "$omni" study RANDOM --rigs 1 --first-seed 12 --repeats 2 --checkpoint "$work/ck"
+# A study that adds calibrations up to a target reads a fixed-count study's rig when that count
+# already met its target (it would have stopped there), and refuses it, naming the field, when
+# not.
+joint() {
+  echo '{"format":"omnimeter.study-rig","version":1,'"$settings"',"rig":{"rig_seed":12,
+   "methods":{"bundle_joint":{"refused":false,"T2":{"nees_sampling_sigma_shared":0.15},
+   "R29":{"nees_sampling_sigma_shared":'"$1"'}}}},"pooled":{}}' > "$work/ck/rig-12.json"
+}
+joint 0.2
+expect 0 "from 1 and added until" -- "$omni" study RANDOM --rigs 1 --first-seed 12 \
+  --nees-spread-target 0.25 --checkpoint "$work/ck" --json "$work/ck.json"
+python3 -c "import json,sys; j=json.load(open(sys.argv[1])); \
+  assert j['rigs_read_from_checkpoint'] == 1 and j['per_rig'][0]['calibration_repeats'] == 1, j" \
+  "$work/ck.json" || fail "the fixed-count checkpoint that met the target was not read"
+joint 0.3
+expect 2 "rig-12.json" "rig.methods.bundle_joint" "R29 0.300" "above this run's target 0.25" -- \
+  "$omni" study RANDOM --rigs 1 --first-seed 12 --nees-spread-target 0.25 --checkpoint "$work/ck"
 echo '{"format":' > "$work/ck/rig-12.json"
 expect 2 "rig-12.json" "not a study checkpoint" -- \
   "$omni" study RANDOM --rigs 1 --first-seed 12 --checkpoint "$work/ck"

@@ -1,4 +1,5 @@
 // The study's scoring (plugin/study/scoring.hpp) on hand-made cases whose answers are known.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -272,4 +273,86 @@ TEST_CASE("the study's checkpoint folder is for random rigs", "[study][options]"
   CHECK_NOTHROW(o.check());
   o.experiment = "T2";
   CHECK_THROWS_WITH(o.check(), Catch::Contains("checkpoint"));
+}
+
+TEST_CASE("a rig's calibrations are added only while its NEES spread is above the target",
+          "[study][adaptive]") {
+  using omni::study::calibrations_needed;
+  CHECK(calibrations_needed(10, {0.15, 0.25}, 0.25, 40) == 10);          // met on both tests
+  CHECK(calibrations_needed(10, {0.15, std::nan("")}, 0.25, 40) == 10);  // refused: no judge
+  CHECK(calibrations_needed(40, {0.15, 0.5}, 0.25, 40) == 40);           // at the cap
+  // σ² falling as 1/C: 0.5 → 0.25 takes 4× the calibrations, the worse test deciding.
+  CHECK(calibrations_needed(10, {0.5, 0.3}, 0.25, 100) == 40);
+  CHECK(calibrations_needed(10, {0.5, 0.3}, 0.25, 30) == 30);      // capped
+  CHECK(calibrations_needed(10, {0.2501, 0.1}, 0.25, 100) == 11);  // at least one more
+  CHECK(calibrations_needed(10, {1e300, 0.1}, 0.25, 100) == 100);  // no overflow
+}
+
+namespace {
+
+// The NEES mean's spread of a rig whose test has the points of `one` per repetition, repeated
+// max(least, c) times, repetition k measured with calibration k mod c (each of covariance s).
+double rig_spread(const SharedPoints& one, int least, int c) {
+  std::vector<omni::study::MethodScore> groups(c);
+  const int repeats = std::max(least, c);
+  for (int k = 0; k < repeats; ++k) {
+    omni::study::MethodScore& g = groups[k % c];
+    for (size_t i = 0; i < one.own.size(); ++i) {
+      g.calibration_jacobians.push_back(one.m.calibration_jacobians[i]);
+      g.point_covariances.push_back(one.m.point_covariances[i]);
+    }
+  }
+  const std::vector<const Square*> s(c, &one.s);
+  return omni::study::nees_mean_sigma_shared(groups, s);
+}
+
+}  // namespace
+
+TEST_CASE("added calibrations bring a rig's NEES spread to the target, not far beyond it",
+          "[study][adaptive]") {
+  // As the study grows a rig: a test of 10 points repeated at least 8 times and once per
+  // calibration, from 2 calibrations; the spread computed exactly, not modelled.
+  std::mt19937 rng(5);
+  const SharedPoints one = shared_points(10, &rng);
+  const int least = 8;
+  const double start = rig_spread(one, least, 2);
+  REQUIRE(start > 2 * std::sqrt(6.0 / (10 * least)));  // the shared part dominates
+  for (double ratio : {0.7, 0.5, 0.3}) {
+    const double target = ratio * start;
+    int c = 2, steps = 0;
+    for (int next = 0; (next = omni::study::calibrations_needed(c, {rig_spread(one, least, c)},
+                                                                target, 100)) != c;) {
+      c = next;
+      ++steps;
+    }
+    int fewest = 2;  // the fewest calibrations that meet the target, by trying every count
+    while (rig_spread(one, least, fewest) > target) ++fewest;
+    INFO("target " << target << ": " << c << " calibrations in " << steps
+                   << " steps, the fewest that meet it " << fewest);
+    CHECK(rig_spread(one, least, c) <= target);
+    CHECK(steps <= 3);
+    CHECK(c <= fewest * 1.5 + 1);
+  }
+}
+
+TEST_CASE("the adaptive calibration count is for random rigs and bounded", "[study][options]") {
+  omni::study::StudyOptions o;
+  o.experiment = "RANDOM";
+  o.measure_repeats = 10;
+  o.calibration_repeats = 10;
+  o.nees_spread_target = 0.25;
+  o.max_calibration_repeats = 40;
+  CHECK_NOTHROW(o.check());
+  o.max_calibration_repeats = 9;  // below the first count
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("max_calibration_repeats"));
+  o.max_calibration_repeats = 101;
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("max_calibration_repeats"));
+  o.max_calibration_repeats = 40;
+  o.nees_spread_target = -0.1;
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("nees_spread_target"));
+  o.nees_spread_target = std::nan("");
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("nees_spread_target"));
+  o.nees_spread_target = 0.25;
+  o.experiment = "T2";
+  CHECK_THROWS_WITH(o.check(), Catch::Contains("nees_spread_target is for RANDOM only"));
 }
