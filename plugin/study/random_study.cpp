@@ -610,8 +610,10 @@ std::string format_random_study(const json& r) {
         continue;
       }
       // "within": issue 11's bounds met on both tests; "outside": not, but the NEES means lie
-      // within 99 % of their own spread (sd); "off": not even that.
-      const char* status = m.value("within_bounds_on_both", false)       ? "within"
+      // within 99 % of their own spread (sd); "off": not even that; "comparison": a method no
+      // face measures with (its points are compared, not reported).
+      const char* status = m.contains("refused_for_measuring")           ? "comparison"
+                           : m.value("within_bounds_on_both", false)     ? "within"
                            : m.value("consistent_shared_on_both", false) ? "outside"
                                                                          : "off";
       out += fmt::format(
