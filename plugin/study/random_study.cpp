@@ -611,8 +611,12 @@ std::string format_random_study(const json& r) {
       }
       // "within": issue 11's bounds met on both tests; "outside": not, but the NEES means lie
       // within 99 % of their own spread (sd); "off": not even that; "comparison": a method no
-      // face measures with (its points are compared, not reported).
+      // face measures with (its points are compared, not reported); "no points": every point
+      // refused (its σ above the limit).
+      const bool none =
+          num(m["T2"], "uncertainty_points") == 0 && num(m["R29"], "uncertainty_points") == 0;
       const char* status = m.contains("refused_for_measuring")           ? "comparison"
+                           : none                                        ? "no points"
                            : m.value("within_bounds_on_both", false)     ? "within"
                            : m.value("consistent_shared_on_both", false) ? "outside"
                                                                          : "off";
