@@ -402,6 +402,13 @@ void report_poses(const InsideOutBlocks& nb, BundleReport* report);
 
 // --- solving ------------------------------------------------------------------------------
 
+/// The solver's options for `bp`: one thread, and with corrections to eliminate a Schur ordering
+/// that follows the residuals, not the heap's addresses (bit-identical runs).
+ceres::Solver::Options solver_options(BundleProblem* bp, const BundleOptions& options);
+
+/// One Ceres solve; CalibrationError when the solver fails or its cost is not finite.
+ceres::Solver::Summary solve_once(BundleProblem* bp, const ceres::Solver::Options& so);
+
 /// Solves, alternating with Huber reweighting (3σ) and the variance component estimation of
 /// every pixel σ and repeatability not given (normal_equations.hpp), until both settle. Fills
 /// out->residuals (pixel_sigma_px: the groups' σ pooled by their point counts), out->noise,
