@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -16,12 +17,82 @@ namespace {
 double num(const json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
 }
+
+// The table of a random study (`omnimeter study RANDOM`): per rig and method its verdict and
+// figures, then every method's points pooled over the rigs.
+std::string format_random_study(const json& r) {
+  std::string out = fmt::format(
+      "RANDOM over {} rig(s) from seed {}; harmonics the data cannot see under a {} deg amplitude "
+      "bound; points refused above a largest sigma of {} mm (0: no limit)\n",
+      r.value("rigs", 0), r.value("first_seed", 0), r.value("harmonic_bound_deg", 0.0),
+      r.value("max_point_sigma_mm", 0.0));
+  if (r.value("nees_spread_target", 0.0) > 0) {
+    out += fmt::format(
+        "C: calibrations per rig, from {} and added until the sd of {}'s NEES mean is at most {} "
+        "on both tests (at most {})\n",
+        r.value("calibration_repeats", 0), r.value("judged_method", ""),
+        r.value("nees_spread_target", 0.0), r.value("max_calibration_repeats", 0));
+  } else {
+    out += fmt::format("C: calibrations per rig ({}, fixed)\n", r.value("calibration_repeats", 0));
+  }
+  out += fmt::format(
+      "{:>6} {:>3} {:<14} {:<10} {:>9} {:>9} {:>7} {:>7} {:>6} {:>9} {:>9} {:>7} {:>7} {:>6} "
+      "{:>6}\n",
+      "rig", "C", "method", "status", "T2 mean", "T2 max", "NEES", "cov95", "sd", "R29 mean",
+      "R29 max", "NEES", "cov95", "sd", "silent");
+  for (const json& rig : r["per_rig"]) {
+    const std::string id = std::to_string(rig.value("rig_seed", 0));
+    if (rig.contains("error")) {
+      out += fmt::format("{:>6} no result: {}\n", id, rig["error"].get<std::string>());
+      continue;
+    }
+    for (const auto& [name, m] : rig["methods"].items()) {
+      if (m.value("refused", false)) {
+        std::string why = m.value("reason", "");
+        if (why.size() > 90) why = why.substr(0, 87) + "...";
+        out += fmt::format("{:>6} {:>3} {:<14} refused: {}\n", id,
+                           rig.value("calibration_repeats", 0), name, why);
+        continue;
+      }
+      // "within": issue 11's bounds met on both tests; "outside": not, but the NEES means lie
+      // within 99 % of their own spread (sd); "off": not even that; "comparison": a method no
+      // face measures with (its points are compared, not reported); "no points": every point
+      // refused (its σ above the limit).
+      const bool none =
+          num(m["T2"], "uncertainty_points") == 0 && num(m["R29"], "uncertainty_points") == 0;
+      const char* status = m.contains("refused_for_measuring")           ? "comparison"
+                           : none                                        ? "no points"
+                           : m.value("within_bounds_on_both", false)     ? "within"
+                           : m.value("consistent_shared_on_both", false) ? "outside"
+                                                                         : "off";
+      out += fmt::format(
+          "{:>6} {:>3} {:<14} {:<10} {:>9.4f} {:>9.4f} {:>7.2f} {:>7.3f} {:>6.3f} {:>9.4f} "
+          "{:>9.4f} {:>7.2f} {:>7.3f} {:>6.3f} {:>6}\n",
+          id, rig.value("calibration_repeats", 0), name, status, num(m["T2"], "mean_abs_err_mm"),
+          num(m["T2"], "max_abs_err_mm"), num(m["T2"], "nees_mean"), num(m["T2"], "coverage95"),
+          num(m["T2"], "nees_sampling_sigma_shared"), num(m["R29"], "mean_abs_err_mm"),
+          num(m["R29"], "max_abs_err_mm"), num(m["R29"], "nees_mean"), num(m["R29"], "coverage95"),
+          num(m["R29"], "nees_sampling_sigma_shared"), m.value("silent_failures", 0));
+    }
+  }
+  out += "all rigs (accepted calibrations' points pooled):\n";
+  for (const auto& [name, m] : r["methods"].items()) {
+    out += fmt::format(
+        "  {:<14} accepted {:>3}, refused {:>3}, silent failures {:>4}; T2 NEES {:.2f} cov95 "
+        "{:.3f}; R29 NEES {:.2f} cov95 {:.3f}{}\n",
+        name, m.value("accepted", 0), m.value("refused", 0), m.value("silent_failures", 0),
+        num(m["T2"], "nees_mean"), num(m["T2"], "coverage95"), num(m["R29"], "nees_mean"),
+        num(m["R29"], "coverage95"), m.value("honest_on_both", false) ? " (honest)" : "");
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string format_study(const json& r) {
   std::string out;
   const std::string exp = r.value("experiment", "");
-  if (exp == "RANDOM") return detail::format_random_study(r);
+  if (exp == "RANDOM") return format_random_study(r);
   out += fmt::format("{} over {} seed(s) on rig {} ({} failed)\n", exp, r.value("seeds", 0),
                      r.value("rig", ""), r["failed_seeds"].size());
   for (const auto& seed : r["per_seed"]) {

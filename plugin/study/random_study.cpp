@@ -8,12 +8,10 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <tuple>
 
 #include "core/common/error.hpp"
-#include "core/io/atomic_file.hpp"
 #include "core/io/sequence.hpp"
 #include "core/measure/sequence_measurement.hpp"
 #include "core/sim/experiment_plan.hpp"
@@ -28,14 +26,10 @@ using nlohmann::json;
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-const char* const kTests[] = {"T2", "R29"};
 // Noise seeds of the measurement repetitions: rig seed + k · this (k ≥ 1), far from other rigs'.
 constexpr uint64_t kRepeatSeedStep = 1000003;
 // The most repetitions of one test per rig (StudyOptions::points_per_test).
 constexpr int kMaxRepeats = 100;
-constexpr const char* kCheckpointFormat = "omnimeter.study-rig";
-// The method whose NEES spread decides how many calibrations a rig gets (the instrument's own).
-constexpr const char* kJudgedMethod = "bundle_joint";
 
 // Quantile of χ²(k) (Wilson–Hilferty; within 1 % for k ≥ 10) at the standard normal quantile z.
 double chi2_quantile(double k, double z) {
@@ -126,7 +120,7 @@ class RandomStudy {
               : opt_.checkpoint_dir + "/rig-" + std::to_string(seed) + ".json";
       if (!checkpoint.empty() && fs::exists(checkpoint)) {
         report("read " + checkpoint, s);
-        read_checkpoint(checkpoint, seed, &r, &pooled);
+        read_rig_checkpoint(checkpoint, seed, opt_, &r, &pooled);
         ++resumed;
       } else {
         const std::string dir = work_.path() + "/rig-" + std::to_string(seed);
@@ -142,32 +136,26 @@ class RandomStudy {
           fs::remove_all(dir, ec);
         }
         // A rig that failed is not kept, so a resumed study tries it again.
-        if (!checkpoint.empty() && !failed) write_checkpoint(checkpoint, r, pooled);
+        if (!checkpoint.empty() && !failed) write_rig_checkpoint(checkpoint, opt_, r, pooled);
       }
       tally(r);
       for (const auto& [key, score] : pooled) append_score(score, &all_[key]);
       per_rig.push_back(r);
     }
-    json result = {
-        {"experiment", "RANDOM"},
-        {"rigs", opt_.seeds},
-        {"first_seed", opt_.first_seed},
-        {"calib_step_deg", opt_.calib_step_deg},
-        {"measure_repeats", opt_.measure_repeats},
-        {"points_per_test", opt_.points_per_test},
-        {"rigs_read_from_checkpoint", resumed},
-        {"calibration_repeats", opt_.calibration_repeats},
-        {"nees_spread_target", opt_.nees_spread_target},
-        {"max_calibration_repeats", opt_.nees_spread_target > 0 ? json(opt_.max_calibration_repeats)
-                                                                : json(opt_.calibration_repeats)},
-        {"judged_method", kJudgedMethod},
-        {"harmonic_bound_deg", opt_.harmonic_bound_deg},
-        {"max_point_sigma_mm", opt_.max_point_sigma_mm},
-        {"repeatability_override_deg",
-         opt_.repeatability_deg >= 0 ? json(opt_.repeatability_deg) : json(nullptr)},
-        {"silent_sigmas", kSilentSigmas},
-        {"silent_error_mm", kSilentErrorM * 1e3},
-        {"per_rig", per_rig}};
+    // The settings every rig's result depends on, and the study's own.
+    json result = checkpoint_settings(opt_);
+    result.update(
+        json{{"experiment", "RANDOM"},
+             {"rigs", opt_.seeds},
+             {"first_seed", opt_.first_seed},
+             {"rigs_read_from_checkpoint", resumed},
+             {"nees_spread_target", opt_.nees_spread_target},
+             {"max_calibration_repeats", opt_.nees_spread_target > 0 ? opt_.max_calibration_repeats
+                                                                     : opt_.calibration_repeats},
+             {"judged_method", kJudgedMethod},
+             {"silent_sigmas", kSilentSigmas},
+             {"silent_error_mm", kSilentErrorM * 1e3},
+             {"per_rig", per_rig}});
     json methods = json::object();
     for (const char* m : kMethods) {
       const Totals& t = totals_[m];
@@ -178,7 +166,7 @@ class RandomStudy {
                 {"rigs_consistent_shared_on_both", t.consistent_shared_both},
                 {"rigs_within_bounds_on_both", t.within_both}};
       bool pooled_honest = t.accepted > 0;
-      for (const char* e : kTests) {
+      for (const char* e : kRandomTests) {
         const MethodScore& all = all_[std::string(m) + "/" + e];
         j[e] = method_json(all, true, false);
         pooled_honest = pooled_honest && honest(all);
@@ -198,117 +186,6 @@ class RandomStudy {
 
   void report(const std::string& what, int s) {
     if (opt_.progress) opt_.progress(what, s, opt_.seeds);
-  }
-
-  // The settings a rig's result depends on (the checkpoint's "settings"; not the thread count,
-  // which changes no result).
-  // The adaptive calibration count's keys only when it is on, so a study with a fixed count
-  // writes what it always did.
-  json settings() const {
-    json j = {{"calib_step_deg", opt_.calib_step_deg},
-              {"measure_repeats", opt_.measure_repeats},
-              {"points_per_test", opt_.points_per_test},
-              {"calibration_repeats", opt_.calibration_repeats},
-              {"harmonic_bound_deg", opt_.harmonic_bound_deg},
-              {"max_point_sigma_mm", opt_.max_point_sigma_mm},
-              {"repeatability_override_deg",
-               opt_.repeatability_deg >= 0 ? json(opt_.repeatability_deg) : json(nullptr)}};
-    if (opt_.nees_spread_target > 0) {
-      j["nees_spread_target"] = opt_.nees_spread_target;
-      j["max_calibration_repeats"] = opt_.max_calibration_repeats;
-    }
-    return j;
-  }
-
-  // The sigma_shared of the judged method on each test as a rig's JSON holds them (NaN where it
-  // has none: the method was refused).
-  static std::vector<double> judged_spreads(const json& rig) {
-    std::vector<double> sigma;
-    for (const char* e : kTests) {
-      double v = std::nan("");
-      if (rig.contains("methods") && rig["methods"].contains(kJudgedMethod)) {
-        const json& m = rig["methods"][kJudgedMethod];
-        if (m.contains(e) && m[e].contains("nees_sampling_sigma_shared") &&
-            m[e]["nees_sampling_sigma_shared"].is_number()) {
-          v = m[e]["nees_sampling_sigma_shared"].get<double>();
-        }
-      }
-      sigma.push_back(v);
-    }
-    return sigma;
-  }
-
-  void write_checkpoint(const std::string& path, const json& r,
-                        const std::map<std::string, MethodScore>& pooled) const {
-    json p = json::object();
-    for (const auto& [key, score] : pooled) p[key] = score_to_json(score);
-    const json doc = {{"format", kCheckpointFormat},
-                      {"version", 1},
-                      {"settings", settings()},
-                      {"rig", r},
-                      {"pooled", p}};
-    io::write_file_atomic(path, doc.dump() + "\n");
-  }
-
-  // Reads a rig written by write_checkpoint; its settings must be this study's.
-  void read_checkpoint(const std::string& path, uint64_t seed, json* r,
-                       std::map<std::string, MethodScore>* pooled) const {
-    std::ifstream in(path);
-    json doc;
-    try {
-      doc = json::parse(in);
-    } catch (const json::exception& e) {
-      throw FormatError(path, "", std::string("not a study checkpoint: ") + e.what());
-    }
-    if (!doc.is_object() || doc.value("format", "") != kCheckpointFormat ||
-        doc.value("version", 0) != 1) {
-      throw FormatError(path, "format",
-                        std::string("expected \"") + kCheckpointFormat + "\" version 1");
-    }
-    const json mine = settings();
-    if (!doc.contains("settings") || !doc["settings"].is_object()) {
-      throw FormatError(path, "settings", "expected an object");
-    }
-    // A rig of a study with a fixed calibration count is this adaptive study's result when that
-    // count is this study's first and already met its target: this study would have stopped
-    // there (checked below, once the rig is read).
-    const bool from_fixed =
-        opt_.nees_spread_target > 0 && !doc["settings"].contains("nees_spread_target");
-    for (const auto& [key, value] : mine.items()) {
-      if (from_fixed && (key == "nees_spread_target" || key == "max_calibration_repeats")) continue;
-      if (!doc["settings"].contains(key) || doc["settings"][key] != value) {
-        throw FormatError(path, "settings." + key,
-                          "written by a study run with " +
-                              (doc["settings"].contains(key) ? doc["settings"][key].dump()
-                                                             : std::string("none")) +
-                              ", this run has " + value.dump() +
-                              ": give another --checkpoint folder, or remove the file");
-      }
-    }
-    if (!doc.contains("rig") || !doc["rig"].is_object() ||
-        doc["rig"].value("rig_seed", uint64_t{0}) != seed) {
-      throw FormatError(path, "rig.rig_seed", "expected " + std::to_string(seed));
-    }
-    if (!doc.contains("pooled") || !doc["pooled"].is_object()) {
-      throw FormatError(path, "pooled", "expected an object");
-    }
-    *r = doc["rig"];
-    if (from_fixed) {
-      const std::vector<double> sigma = judged_spreads(*r);
-      if (calibrations_needed(opt_.calibration_repeats, sigma, opt_.nees_spread_target,
-                              opt_.max_calibration_repeats) != opt_.calibration_repeats) {
-        throw FormatError(
-            path, std::string("rig.methods.") + kJudgedMethod,
-            fmt::format("written by a study with {} calibrations and no nees_spread_target; its "
-                        "NEES spread (T2 {:.3f}, R29 {:.3f}) is above this run's target {}: give "
-                        "another --checkpoint folder, or remove the file",
-                        opt_.calibration_repeats, sigma[0], sigma[1], opt_.nees_spread_target));
-      }
-    }
-    if (!r->contains("calibration_repeats")) (*r)["calibration_repeats"] = opt_.calibration_repeats;
-    for (const auto& [key, value] : doc["pooled"].items()) {
-      (*pooled)[key] = score_from_json(value, path, "pooled." + key);
-    }
   }
 
   // Adds one rig's verdicts (its "methods") to the study's counts per method.
@@ -373,7 +250,7 @@ class RandomStudy {
   void add_repeats(RigRuns* r) {
     auto rep = [&](const std::string& what) { report(what, r->index); };
     const size_t least = std::max<size_t>(opt_.measure_repeats, r->cals.size());
-    for (const char* e : kTests) {
+    for (const char* e : kRandomTests) {
       std::vector<io::Sequence>& runs = r->tests[e];
       size_t points = 0;
       for (const io::Sequence& seq : runs)
@@ -418,8 +295,9 @@ class RandomStudy {
       const io::Sequence& seq = runs[k];
       const size_t c = k % n_cal;
       const Calibration& calibration = r->cals[c].accepted.at(m);
-      std::vector<MeasuredRow>& rows = r->rows[{m, e, k, c}];
-      if (rows.empty()) {
+      auto [it, measure] = r->rows.try_emplace({m, e, k, c});
+      std::vector<MeasuredRow>& rows = it->second;
+      if (measure) {
         MeasureSequenceOptions mo;
         mo.csv_path = seq.dir + "/points-" + m + ".csv";
         mo.frame.max_sigma_m = opt_.max_point_sigma_mm * 1e-3;
@@ -462,7 +340,7 @@ class RandomStudy {
       refusal(runs, kJudgedMethod, &refused);
       std::vector<double> sigma;
       json step = {{"calibrations", count}};
-      for (const char* e : kTests) {
+      for (const char* e : kRandomTests) {
         sigma.push_back(refused > 0 ? std::nan("")
                                     : score_test(&runs, kJudgedMethod, e).sigma_shared);
         step[std::string(e) + "_nees_sampling_sigma_shared"] =
@@ -484,7 +362,7 @@ class RandomStudy {
                            {"inside_skipped", cal.inside_report.skipped.size()},
                            {"inside_association", cal.inside_report.association}};
     json repeats = json::object();
-    for (const char* e : kTests) repeats[e] = runs.tests[e].size();
+    for (const char* e : kRandomTests) repeats[e] = runs.tests[e].size();
     (*out)["measure_repeats"] = repeats;
 
     json methods = json::object();
@@ -514,7 +392,7 @@ class RandomStudy {
       bool consistent_both = true;
       bool consistent_shared_both = true;
       bool within_both = true;
-      for (const char* e : kTests) {
+      for (const char* e : kRandomTests) {
         const TestScore t = score_test(&runs, m, e);
         append_score(t.all, &(*pooled)[std::string(m) + "/" + e]);
         const MethodScore& one = t.all;
@@ -571,75 +449,5 @@ class RandomStudy {
 }  // namespace
 
 json run_random_study(const StudyOptions& options) { return RandomStudy(options).run(); }
-
-std::string format_random_study(const json& r) {
-  auto num = [](const json& j, const char* key) {
-    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
-  };
-  std::string out = fmt::format(
-      "RANDOM over {} rig(s) from seed {}; harmonics the data cannot see under a {} deg amplitude "
-      "bound; points refused above a largest sigma of {} mm (0: no limit)\n",
-      r.value("rigs", 0), r.value("first_seed", 0), r.value("harmonic_bound_deg", 0.0),
-      r.value("max_point_sigma_mm", 0.0));
-  if (r.value("nees_spread_target", 0.0) > 0) {
-    out += fmt::format(
-        "C: calibrations per rig, from {} and added until the sd of {}'s NEES mean is at most {} "
-        "on both tests (at most {})\n",
-        r.value("calibration_repeats", 0), r.value("judged_method", ""),
-        r.value("nees_spread_target", 0.0), r.value("max_calibration_repeats", 0));
-  } else {
-    out += fmt::format("C: calibrations per rig ({}, fixed)\n", r.value("calibration_repeats", 0));
-  }
-  out += fmt::format(
-      "{:>6} {:>3} {:<14} {:<10} {:>9} {:>9} {:>7} {:>7} {:>6} {:>9} {:>9} {:>7} {:>7} {:>6} "
-      "{:>6}\n",
-      "rig", "C", "method", "status", "T2 mean", "T2 max", "NEES", "cov95", "sd", "R29 mean",
-      "R29 max", "NEES", "cov95", "sd", "silent");
-  for (const json& rig : r["per_rig"]) {
-    const std::string id = std::to_string(rig.value("rig_seed", 0));
-    if (rig.contains("error")) {
-      out += fmt::format("{:>6} no result: {}\n", id, rig["error"].get<std::string>());
-      continue;
-    }
-    for (const auto& [name, m] : rig["methods"].items()) {
-      if (m.value("refused", false)) {
-        std::string why = m.value("reason", "");
-        if (why.size() > 90) why = why.substr(0, 87) + "...";
-        out += fmt::format("{:>6} {:>3} {:<14} refused: {}\n", id,
-                           rig.value("calibration_repeats", 0), name, why);
-        continue;
-      }
-      // "within": issue 11's bounds met on both tests; "outside": not, but the NEES means lie
-      // within 99 % of their own spread (sd); "off": not even that; "comparison": a method no
-      // face measures with (its points are compared, not reported); "no points": every point
-      // refused (its σ above the limit).
-      const bool none =
-          num(m["T2"], "uncertainty_points") == 0 && num(m["R29"], "uncertainty_points") == 0;
-      const char* status = m.contains("refused_for_measuring")           ? "comparison"
-                           : none                                        ? "no points"
-                           : m.value("within_bounds_on_both", false)     ? "within"
-                           : m.value("consistent_shared_on_both", false) ? "outside"
-                                                                         : "off";
-      out += fmt::format(
-          "{:>6} {:>3} {:<14} {:<10} {:>9.4f} {:>9.4f} {:>7.2f} {:>7.3f} {:>6.3f} {:>9.4f} "
-          "{:>9.4f} {:>7.2f} {:>7.3f} {:>6.3f} {:>6}\n",
-          id, rig.value("calibration_repeats", 0), name, status, num(m["T2"], "mean_abs_err_mm"),
-          num(m["T2"], "max_abs_err_mm"), num(m["T2"], "nees_mean"), num(m["T2"], "coverage95"),
-          num(m["T2"], "nees_sampling_sigma_shared"), num(m["R29"], "mean_abs_err_mm"),
-          num(m["R29"], "max_abs_err_mm"), num(m["R29"], "nees_mean"), num(m["R29"], "coverage95"),
-          num(m["R29"], "nees_sampling_sigma_shared"), m.value("silent_failures", 0));
-    }
-  }
-  out += "all rigs (accepted calibrations' points pooled):\n";
-  for (const auto& [name, m] : r["methods"].items()) {
-    out += fmt::format(
-        "  {:<14} accepted {:>3}, refused {:>3}, silent failures {:>4}; T2 NEES {:.2f} cov95 "
-        "{:.3f}; R29 NEES {:.2f} cov95 {:.3f}{}\n",
-        name, m.value("accepted", 0), m.value("refused", 0), m.value("silent_failures", 0),
-        num(m["T2"], "nees_mean"), num(m["T2"], "coverage95"), num(m["R29"], "nees_mean"),
-        num(m["R29"], "coverage95"), m.value("honest_on_both", false) ? " (honest)" : "");
-  }
-  return out;
-}
 
 }  // namespace omni::study::detail

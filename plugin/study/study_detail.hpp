@@ -13,6 +13,10 @@
 #include "core/sim/rig.hpp"
 #include "plugin/study/study.hpp"
 
+namespace omni::study {
+struct MethodScore;  // scoring.hpp
+}
+
 namespace omni::study::detail {
 
 /// The folder the sequences are rendered into: `dir` (created), or a new temporary folder
@@ -61,7 +65,30 @@ MethodCalibrations calibrate_all(const std::string& outside, const std::string& 
 /// options.first_seed. JSON keys: docs/accuracy.md "Random rigs".
 nlohmann::json run_random_study(const StudyOptions& options);
 
-/// The table `omnimeter study RANDOM` prints.
-std::string format_random_study(const nlohmann::json& result);
+/// The tests the random study measures on every rig.
+inline const char* const kRandomTests[] = {"T2", "R29"};
+/// The method whose NEES spread decides how many calibrations a random rig gets (the
+/// instrument's own; StudyOptions::nees_spread_target).
+inline constexpr const char* kJudgedMethod = "bundle_joint";
+
+// --- the random study's checkpoint (checkpoint.cpp) -----------------------------------------
+
+/// The settings a random rig's result depends on (not the thread count, which changes no
+/// result); the adaptive count's keys only when it is on, so a fixed-count study writes what it
+/// always did.
+nlohmann::json checkpoint_settings(const StudyOptions& options);
+
+/// Writes one finished rig (its result `rig` and its points' scores `pooled`) to `path`,
+/// atomically, with checkpoint_settings(options).
+void write_rig_checkpoint(const std::string& path, const StudyOptions& options,
+                          const nlohmann::json& rig,
+                          const std::map<std::string, MethodScore>& pooled);
+
+/// Reads a rig written by write_rig_checkpoint for seed `seed`. Its settings must be these
+/// options'; a fixed-count study's rig is read by an adaptive study when its count is the
+/// adaptive study's first and already met the target (it would have stopped there). Else
+/// FormatError naming the file and the field.
+void read_rig_checkpoint(const std::string& path, uint64_t seed, const StudyOptions& options,
+                         nlohmann::json* rig, std::map<std::string, MethodScore>* pooled);
 
 }  // namespace omni::study::detail
