@@ -19,8 +19,8 @@ namespace {
 
 constexpr const char* kCheckpointFormat = "omnimeter.study-rig";
 
-// The sigma_shared of the judged method on each test as a rig's JSON holds them (NaN where it
-// has none: the method was refused).
+}  // namespace
+
 std::vector<double> judged_spreads(const json& rig) {
   std::vector<double> sigma;
   for (const char* e : kRandomTests) {
@@ -36,8 +36,6 @@ std::vector<double> judged_spreads(const json& rig) {
   }
   return sigma;
 }
-
-}  // namespace
 
 json checkpoint_settings(const StudyOptions& o) {
   json j = {{"calib_step_deg", o.calib_step_deg},

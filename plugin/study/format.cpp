@@ -29,9 +29,13 @@ std::string format_random_study(const json& r) {
   if (r.value("nees_spread_target", 0.0) > 0) {
     out += fmt::format(
         "C: calibrations per rig, from {} and added until the sd of {}'s NEES mean is at most {} "
-        "on both tests (at most {})\n",
+        "on both tests (at most {}); {}\n",
         r.value("calibration_repeats", 0), r.value("judged_method", ""),
-        r.value("nees_spread_target", 0.0), r.value("max_calibration_repeats", 0));
+        r.value("nees_spread_target", 0.0), r.value("max_calibration_repeats", 0),
+        r.value("rigs_above_nees_spread_target", 0) == 0
+            ? std::string("every judged rig met it")
+            : fmt::format("{} rig(s) left above it at the most",
+                          r.value("rigs_above_nees_spread_target", 0)));
   } else {
     out += fmt::format("C: calibrations per rig ({}, fixed)\n", r.value("calibration_repeats", 0));
   }

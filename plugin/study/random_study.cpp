@@ -109,6 +109,7 @@ class RandomStudy {
   json run() {
     json per_rig = json::array();
     int resumed = 0;
+    int above_target = 0;  // rigs whose judged spread is still above the target (at the cap)
     if (!opt_.checkpoint_dir.empty()) fs::create_directories(opt_.checkpoint_dir);
     for (int s = 0; s < opt_.seeds; ++s) {
       const uint64_t seed = opt_.first_seed + static_cast<uint64_t>(s);
@@ -139,6 +140,16 @@ class RandomStudy {
         if (!checkpoint.empty() && !failed) write_rig_checkpoint(checkpoint, opt_, r, pooled);
       }
       tally(r);
+      if (opt_.nees_spread_target > 0 && r.contains("methods")) {
+        // Whether the rig is judged at the spread asked for, or was left above it at the cap.
+        bool judged = true, met = true;
+        for (double sigma : judged_spreads(r)) {
+          judged = judged && std::isfinite(sigma);
+          met = met && sigma <= opt_.nees_spread_target;
+        }
+        r["nees_spread_target_met"] = judged ? json(met) : json(nullptr);
+        above_target += judged && !met ? 1 : 0;
+      }
       for (const auto& [key, score] : pooled) append_score(score, &all_[key]);
       per_rig.push_back(r);
     }
@@ -153,6 +164,7 @@ class RandomStudy {
              {"max_calibration_repeats", opt_.nees_spread_target > 0 ? opt_.max_calibration_repeats
                                                                      : opt_.calibration_repeats},
              {"judged_method", kJudgedMethod},
+             {"rigs_above_nees_spread_target", above_target},
              {"silent_sigmas", kSilentSigmas},
              {"silent_error_mm", kSilentErrorM * 1e3},
              {"per_rig", per_rig}});

@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "core/calibration/bundle.hpp"
 #include "core/calibration/sequence_calibration.hpp"
@@ -72,6 +73,10 @@ inline const char* const kRandomTests[] = {"T2", "R29"};
 inline constexpr const char* kJudgedMethod = "bundle_joint";
 
 // --- the random study's checkpoint (checkpoint.cpp) -----------------------------------------
+
+/// The spread of kJudgedMethod's NEES mean (nees_sampling_sigma_shared) on each of kRandomTests
+/// as a rig's JSON holds them; NaN where it has none (the method was refused).
+std::vector<double> judged_spreads(const nlohmann::json& rig);
 
 /// The settings a random rig's result depends on (not the thread count, which changes no
 /// result); the adaptive count's keys only when it is on, so a fixed-count study writes what it

@@ -202,11 +202,22 @@ joint 0.2
 expect 0 "from 1 and added until" -- "$omni" study RANDOM --rigs 1 --first-seed 12 \
   --nees-spread-target 0.25 --checkpoint "$work/ck" --json "$work/ck.json"
 python3 -c "import json,sys; j=json.load(open(sys.argv[1])); \
-  assert j['rigs_read_from_checkpoint'] == 1 and j['per_rig'][0]['calibration_repeats'] == 1, j" \
+  assert j['rigs_read_from_checkpoint'] == 1 and j['per_rig'][0]['calibration_repeats'] == 1, j; \
+  assert j['per_rig'][0]['nees_spread_target_met'] is True, j; \
+  assert j['rigs_above_nees_spread_target'] == 0, j" \
   "$work/ck.json" || fail "the fixed-count checkpoint that met the target was not read"
 joint 0.3
 expect 2 "rig-12.json" "rig.methods.bundle_joint" "R29 0.300" "above this run's target 0.25" -- \
   "$omni" study RANDOM --rigs 1 --first-seed 12 --nees-spread-target 0.25 --checkpoint "$work/ck"
+# A rig the adaptive study left above the target at its most calibrations is said to be.
+settings="${settings%\}},\"nees_spread_target\":0.25,\"max_calibration_repeats\":1}"
+joint 0.3
+expect 0 "1 rig(s) left above it at the most" -- "$omni" study RANDOM --rigs 1 --first-seed 12 \
+  --nees-spread-target 0.25 --max-calibration-repeats 1 --checkpoint "$work/ck" --json "$work/ck.json"
+python3 -c "import json,sys; j=json.load(open(sys.argv[1])); \
+  assert j['per_rig'][0]['nees_spread_target_met'] is False, j; \
+  assert j['rigs_above_nees_spread_target'] == 1, j" \
+  "$work/ck.json" || fail "a rig left above the target was not counted"
 echo '{"format":' > "$work/ck/rig-12.json"
 expect 2 "rig-12.json" "not a study checkpoint" -- \
   "$omni" study RANDOM --rigs 1 --first-seed 12 --checkpoint "$work/ck"
